@@ -1,1 +1,69 @@
-fn main() {}
+//! The `oris` command line: a thin layer over oris-core and oris-render.
+//!
+//! Exit codes: 0 success; 1 failure while working (an output could not be written); 2 bad
+//! input (unknown muscle, value out of range, malformed rig or mesh, bad arguments).
+
+mod face_args;
+mod muscles;
+mod pose_cmd;
+mod sheet;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "oris",
+    version,
+    about = "Faces that talk and feel, moved only by geometric muscle functions"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render one posed face to a PNG.
+    Pose(pose_cmd::PoseArgs),
+    /// Render a labelled contact sheet (`muscles`: one tile per muscle at full contraction).
+    Sheet(sheet::SheetArgs),
+    /// List the rig's muscles and other controls with what each does.
+    Muscles(muscles::MusclesArgs),
+}
+
+/// An error that is the user's input, not the program's work (exit code 2).
+#[derive(Debug)]
+pub struct InputError(pub String);
+
+impl std::fmt::Display for InputError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for InputError {}
+
+pub fn input_error(msg: impl Into<String>) -> anyhow::Error {
+    anyhow::Error::new(InputError(msg.into()))
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Pose(a) => pose_cmd::run(a),
+        Command::Sheet(a) => sheet::run(a),
+        Command::Muscles(a) => muscles::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("oris: error: {e:#}");
+            if e.downcast_ref::<InputError>().is_some() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::from(1)
+            }
+        }
+    }
+}

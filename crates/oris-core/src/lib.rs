@@ -1,10 +1,23 @@
 //! oris-core: a face moved only by geometric muscle functions.
 //!
-//! Data flows one way through this crate: a triangle mesh ([`mesh`]) with named
-//! landmarks ([`landmarks`]) is prepared into a speaking face ([`face`]); a rig
-//! file ([`rig`]) places the muscles ([`muscle`]), the jaw ([`jaw`]) and the
-//! eyelids and eyeballs ([`eye`]) by landmark name; a [`pose`] (one contraction
-//! per control) is evaluated into deformed vertex positions. Nothing here knows
-//! about images, files on disk or the command line.
+//! Data flows one way through this crate: a triangle mesh ([`mesh`]) with a face description
+//! ([`description`]: named landmarks, openings) is prepared into a speaking face ([`face`]);
+//! a rig file ([`rig`]) places the muscles ([`muscle`]), the jaw ([`jaw`]) and the eyelids and
+//! eyeballs ([`eye`]) by landmark name; a [`pose`] (one value per control) is evaluated into
+//! deformed vertex positions. Nothing here knows about images, files on disk or the command
+//! line.
 
+pub mod description;
+pub mod eye;
+pub mod face;
+pub mod jaw;
 pub mod mesh;
+pub mod muscle;
+pub mod pose;
+pub mod rig;
+pub mod subdivide;
+
+pub use face::Face;
+pub use mesh::{Material, TriMesh};
+pub use pose::{Pose, PoseField};
+pub use rig::Rig;

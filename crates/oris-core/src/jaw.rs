@@ -1,0 +1,81 @@
+//! Jaw rotation (Edge & Maddock 2.1.4).
+//!
+//! The mandible turns about the axis through the two jaw joints. Each vertex turns about it
+//! by its own fraction `w` of the jaw angle, `p' = pivot + R(axis, w * theta) (p - pivot)`,
+//! so the open mouth is smoothly curved: the lower teeth and tongue turn rigidly (`w = 1`),
+//! skin below the lip line turns with a weight that is largest at the centre of the lower
+//! lip and falls smoothly toward the cheeks, skin above it stays (`w = 0`) except in a band
+//! beyond the mouth corners where the cheek stretches. The jaw's displacement is taken from
+//! the rest pose and summed with the muscles' like any other muscle (2.1.3). It is not
+//! linear in the angle, so it is evaluated exactly every pose.
+
+use crate::face::{Face, JawFollow, Part};
+use crate::muscle::smoothstep;
+use glam::{Quat, Vec3};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Jaw {
+    pub pivot: Vec3,
+    /// Unit rotation axis; a positive angle opens the mouth.
+    pub axis: Vec3,
+    /// Angle at full opening, radians.
+    pub max_angle: f32,
+    /// Half-height of the smooth band beyond the mouth corners (face units).
+    pub cheek_band: f32,
+    /// Weight of lateral skin relative to the centre, and the distance where it is reached.
+    pub lateral_weight: f32,
+    pub lateral_falloff: f32,
+}
+
+impl Jaw {
+    /// The fraction of the jaw angle each vertex of the face turns by.
+    pub fn weights(&self, face: &Face) -> Vec<f32> {
+        let p = &face.mesh.positions;
+        let cx = face.lip_line.centre_x();
+        let hw = face.lip_line.half_width();
+        let lateral = |x: f32| {
+            1.0 - (1.0 - self.lateral_weight)
+                * smoothstep(0.0, self.lateral_falloff, (x - cx).abs())
+        };
+        let skin = |i: usize| {
+            let x = (p[i].x - cx).abs();
+            let s = face.lip_side[i];
+            let h = self.cheek_band * smoothstep(0.6 * hw, 1.5 * hw, x);
+            let side = if h < 1e-6 {
+                if s < 0.0 {
+                    1.0
+                } else if s > 0.0 {
+                    0.0
+                } else {
+                    0.5
+                }
+            } else {
+                smoothstep(h, -h, s)
+            };
+            side * lateral(p[i].x)
+        };
+        let mut w: Vec<f32> = (0..p.len())
+            .map(|i| match face.parts[i] {
+                Part::Skin => skin(i),
+                Part::LowerTeeth | Part::Tongue => 1.0,
+                _ => 0.0,
+            })
+            .collect();
+        for f in &face.followers {
+            w[f.vertex as usize] = match f.jaw {
+                JawFollow::Parent => w[f.parent as usize],
+                JawFollow::Fixed(v) => v,
+            };
+        }
+        w
+    }
+
+    /// Displacement of rest vertex `p` with weight `w` at jaw angle `theta` (radians).
+    pub fn displacement(&self, p: Vec3, w: f32, theta: f32) -> Vec3 {
+        if w == 0.0 || theta == 0.0 {
+            return Vec3::ZERO;
+        }
+        let rel = p - self.pivot;
+        Quat::from_axis_angle(self.axis, w * theta) * rel - rel
+    }
+}

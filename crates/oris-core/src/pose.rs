@@ -1,0 +1,349 @@
+//! Poses and their evaluation into deformed vertex positions.
+//!
+//! Contract: a [`Pose`] holds one value per rig control; [`Pose::set`] checks names and
+//! ranges. Evaluation follows Edge & Maddock 2.1.3: every function's displacement is taken
+//! from the rest pose, each contraction clamped to its muscle's limit, and the displacements
+//! summed (so the result does not depend on the order of the muscles). Two paths give the
+//! same positions: [`evaluate_direct`] runs every muscle formula on every vertex (the
+//! reference), [`PoseField`] precomputes each muscle's displacement field once per face,
+//! exploiting that it is linear in the contraction, and evaluates a pose as a sparse sum;
+//! the jaw, eyelids and eyeballs are rotations and stay exact per pose.
+
+use crate::eye::{elevation_rotation, gaze_rotation, Eyelid};
+use crate::face::{Face, Part};
+use crate::rig::{ControlKind, Rig};
+use glam::{Quat, Vec3};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pose {
+    pub values: Vec<f32>,
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum PoseError {
+    #[error("unknown control '{name}'{hint}")]
+    Unknown { name: String, hint: String },
+    #[error("{name} = {value}: out of range, allowed {min} to {max}")]
+    OutOfRange {
+        name: String,
+        value: f32,
+        min: f32,
+        max: f32,
+    },
+}
+
+impl Pose {
+    pub fn neutral(rig: &Rig) -> Pose {
+        Pose {
+            values: vec![0.0; rig.controls.len()],
+        }
+    }
+
+    pub fn get(&self, rig: &Rig, name: &str) -> Option<f32> {
+        rig.control(name).map(|i| self.values[i])
+    }
+
+    /// Set a control by name, refusing unknown names and values outside its range.
+    pub fn set(&mut self, rig: &Rig, name: &str, value: f32) -> Result<(), PoseError> {
+        let Some(i) = rig.control(name) else {
+            let close: Vec<&str> = rig
+                .controls
+                .iter()
+                .map(|c| c.name.as_str())
+                .filter(|c| c.contains(name) || name.contains(*c) || shares_stem(c, name))
+                .take(4)
+                .collect();
+            let hint = if close.is_empty() {
+                " (see `oris muscles` for the list)".to_string()
+            } else {
+                format!(" (did you mean {}?)", close.join(", "))
+            };
+            return Err(PoseError::Unknown {
+                name: name.to_string(),
+                hint,
+            });
+        };
+        let c = &rig.controls[i];
+        if !value.is_finite() || value < c.min || value > c.max {
+            return Err(PoseError::OutOfRange {
+                name: name.to_string(),
+                value,
+                min: c.min,
+                max: c.max,
+            });
+        }
+        self.values[i] = value;
+        Ok(())
+    }
+
+    /// The value each function receives: clamped to the control's clamp (2.1.3).
+    pub fn effective(&self, rig: &Rig, i: usize) -> f32 {
+        let c = &rig.controls[i];
+        self.values[i].clamp(c.min, c.clamp)
+    }
+}
+
+fn shares_stem(a: &str, b: &str) -> bool {
+    let stem = |s: &str| s.split('_').next().unwrap_or("").to_string();
+    stem(a).len() >= 4 && stem(a) == stem(b)
+}
+
+/// What each control contributes at a pose, in evaluation terms.
+struct Drive {
+    linear: Vec<f32>,
+    sphincter: f32,
+    jaw_angle: f32,
+    lids: Vec<f32>,
+    gaze: Quat,
+}
+
+fn drive(rig: &Rig, pose: &Pose) -> Drive {
+    let mut d = Drive {
+        linear: vec![0.0; rig.linear.len()],
+        sphincter: 0.0,
+        jaw_angle: 0.0,
+        lids: vec![0.0; rig.eyelids.len()],
+        gaze: Quat::IDENTITY,
+    };
+    let (mut yaw, mut pitch) = (0.0, 0.0);
+    for (i, c) in rig.controls.iter().enumerate() {
+        let v = pose.effective(rig, i);
+        match c.kind {
+            ControlKind::Linear(k) => d.linear[k] = v,
+            ControlKind::Sphincter => d.sphincter = v,
+            ControlKind::Jaw => d.jaw_angle = v * rig.jaw.max_angle,
+            ControlKind::Eyelid(k) => d.lids[k] = v,
+            ControlKind::GazeYaw => yaw = v * rig.max_yaw,
+            ControlKind::GazePitch => pitch = v * rig.max_pitch,
+        }
+    }
+    d.gaze = gaze_rotation(yaw, pitch);
+    d
+}
+
+fn lid_displacement(lid: &Eyelid, a: f32, w: f32, closure: f32, rel: Vec3) -> Vec3 {
+    let delta = lid.elevation_change(a, w, closure);
+    if delta == 0.0 {
+        return Vec3::ZERO;
+    }
+    elevation_rotation(delta) * rel - rel
+}
+
+/// The reference path: every formula on every vertex, each pose.
+pub fn evaluate_direct(face: &Face, rig: &Rig, pose: &Pose) -> Vec<Vec3> {
+    let rest = &face.mesh.positions;
+    let d = drive(rig, pose);
+    let mut disp = vec![Vec3::ZERO; rest.len()];
+    for (i, p) in rest.iter().enumerate() {
+        if face.parts[i] != Part::Skin {
+            continue;
+        }
+        let s = face.lip_side[i];
+        for (m, &k) in rig.linear.iter().zip(&d.linear) {
+            if k > 0.0 && m.lips.admits(s) {
+                disp[i] += m.muscle.displacement(*p, k);
+            }
+        }
+        if d.sphincter > 0.0 {
+            disp[i] += rig.sphincter.displacement(*p, d.sphincter);
+        }
+    }
+    for f in &face.followers {
+        let parent = disp[f.parent as usize];
+        disp[f.vertex as usize] += parent * f.factor;
+    }
+    if d.jaw_angle != 0.0 {
+        let w = rig.jaw.weights(face);
+        for (i, p) in rest.iter().enumerate() {
+            disp[i] += rig.jaw.displacement(*p, w[i], d.jaw_angle);
+        }
+    }
+    for (lid, &a) in rig.eyelids.iter().zip(&d.lids) {
+        if a == 0.0 {
+            continue;
+        }
+        let c = face.eyes[lid.eye].centre;
+        for (v, w, closure) in lid.weights(face) {
+            disp[v as usize] += lid_displacement(lid, a, w, closure, rest[v as usize] - c);
+        }
+    }
+    if d.gaze != Quat::IDENTITY {
+        for eye in &face.eyes {
+            for v in eye.eyeball_start..eye.eyeball_end {
+                let rel = rest[v as usize] - eye.centre;
+                disp[v as usize] += d.gaze * rel - rel;
+            }
+        }
+    }
+    rest.iter().zip(&disp).map(|(p, d)| *p + *d).collect()
+}
+
+/// A muscle's displacement field at unit contraction, sparse.
+#[derive(Clone, Debug, Default)]
+pub struct Field {
+    pub vertices: Vec<u32>,
+    pub displacements: Vec<Vec3>,
+}
+
+impl Field {
+    fn build(face: &Face, f: impl Fn(usize, Vec3) -> Vec3) -> Field {
+        let mut dense: Vec<Vec3> = vec![Vec3::ZERO; face.mesh.positions.len()];
+        for (i, p) in face.mesh.positions.iter().enumerate() {
+            if face.parts[i] == Part::Skin {
+                dense[i] = f(i, *p);
+            }
+        }
+        for fl in &face.followers {
+            let parent = dense[fl.parent as usize];
+            dense[fl.vertex as usize] += parent * fl.factor;
+        }
+        let mut field = Field::default();
+        for (i, d) in dense.iter().enumerate() {
+            if *d != Vec3::ZERO {
+                field.vertices.push(i as u32);
+                field.displacements.push(*d);
+            }
+        }
+        field
+    }
+
+    pub fn len(&self) -> usize {
+        self.vertices.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.vertices.is_empty()
+    }
+}
+
+/// A rotation applied to a sparse set of vertices: (vertex, weight, closure, rest offset from the centre).
+#[derive(Clone, Debug, Default)]
+struct Turning {
+    vertices: Vec<u32>,
+    weights: Vec<f32>,
+    closures: Vec<f32>,
+    offsets: Vec<Vec3>,
+}
+
+/// Precomputed fields of one rig on one face: the fast path.
+#[derive(Clone, Debug)]
+pub struct PoseField {
+    rest: Vec<Vec3>,
+    pub linear: Vec<Field>,
+    pub sphincter: Field,
+    jaw: Turning,
+    lids: Vec<Turning>,
+    eyeballs: Vec<(u32, u32, Vec3)>,
+}
+
+impl PoseField {
+    pub fn new(face: &Face, rig: &Rig) -> PoseField {
+        let linear = rig
+            .linear
+            .iter()
+            .map(|m| {
+                Field::build(face, |i, p| {
+                    if m.lips.admits(face.lip_side[i]) {
+                        m.muscle.displacement(p, 1.0)
+                    } else {
+                        Vec3::ZERO
+                    }
+                })
+            })
+            .collect();
+        let sphincter = Field::build(face, |_, p| rig.sphincter.displacement(p, 1.0));
+        let mut jaw = Turning::default();
+        for (i, w) in rig.jaw.weights(face).into_iter().enumerate() {
+            if w != 0.0 {
+                jaw.vertices.push(i as u32);
+                jaw.weights.push(w);
+                jaw.offsets.push(face.mesh.positions[i] - rig.jaw.pivot);
+            }
+        }
+        let lids = rig
+            .eyelids
+            .iter()
+            .map(|lid| {
+                let c = face.eyes[lid.eye].centre;
+                let mut t = Turning::default();
+                for (v, w, closure) in lid.weights(face) {
+                    t.vertices.push(v);
+                    t.weights.push(w);
+                    t.closures.push(closure);
+                    t.offsets.push(face.mesh.positions[v as usize] - c);
+                }
+                t
+            })
+            .collect();
+        let eyeballs = face
+            .eyes
+            .iter()
+            .map(|e| (e.eyeball_start, e.eyeball_end, e.centre))
+            .collect();
+        PoseField {
+            rest: face.mesh.positions.clone(),
+            linear,
+            sphincter,
+            jaw,
+            lids,
+            eyeballs,
+        }
+    }
+
+    pub fn vertex_count(&self) -> usize {
+        self.rest.len()
+    }
+
+    /// Evaluate a pose into `out` (resized to the vertex count).
+    pub fn evaluate_into(&self, rig: &Rig, pose: &Pose, out: &mut Vec<Vec3>) {
+        let d = drive(rig, pose);
+        out.clear();
+        out.extend_from_slice(&self.rest);
+        for (field, &k) in self
+            .linear
+            .iter()
+            .zip(&d.linear)
+            .chain(std::iter::once((&self.sphincter, &d.sphincter)))
+        {
+            if k == 0.0 {
+                continue;
+            }
+            for (&v, &disp) in field.vertices.iter().zip(&field.displacements) {
+                out[v as usize] += disp * k;
+            }
+        }
+        if d.jaw_angle != 0.0 {
+            let axis = rig.jaw.axis;
+            let t = &self.jaw;
+            for ((&v, &w), &rel) in t.vertices.iter().zip(&t.weights).zip(&t.offsets) {
+                // Rodrigues' rotation of rel about the unit axis by w * angle
+                let (s, c) = (w * d.jaw_angle).sin_cos();
+                let rotated = rel * c + axis.cross(rel) * s + axis * (axis.dot(rel) * (1.0 - c));
+                out[v as usize] += rotated - rel;
+            }
+        }
+        for ((lid, t), &a) in rig.eyelids.iter().zip(&self.lids).zip(&d.lids) {
+            if a == 0.0 {
+                continue;
+            }
+            for i in 0..t.vertices.len() {
+                out[t.vertices[i] as usize] +=
+                    lid_displacement(lid, a, t.weights[i], t.closures[i], t.offsets[i]);
+            }
+        }
+        if d.gaze != Quat::IDENTITY {
+            for &(start, end, c) in &self.eyeballs {
+                for v in start..end {
+                    let rel = self.rest[v as usize] - c;
+                    out[v as usize] += d.gaze * rel - rel;
+                }
+            }
+        }
+    }
+
+    pub fn evaluate(&self, rig: &Rig, pose: &Pose) -> Vec<Vec3> {
+        let mut out = Vec::with_capacity(self.rest.len());
+        self.evaluate_into(rig, pose, &mut out);
+        out
+    }
+}

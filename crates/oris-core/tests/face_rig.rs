@@ -1,0 +1,465 @@
+//! The prepared canonical face and the default rig, checked with numbers.
+
+use glam::Vec3;
+use oris_core::face::Part;
+use oris_core::mesh::Material;
+use oris_core::rig::{ControlKind, RigSpec, DEFAULT_RIG};
+use oris_core::{pose::evaluate_direct, Face, Pose, PoseField, Rig};
+use std::sync::OnceLock;
+
+fn setup() -> &'static (Face, Rig, PoseField) {
+    static S: OnceLock<(Face, Rig, PoseField)> = OnceLock::new();
+    S.get_or_init(|| {
+        let face = Face::canonical();
+        let rig = Rig::default_for(&face);
+        let field = PoseField::new(&face, &rig);
+        (face, rig, field)
+    })
+}
+
+fn pose(rig: &Rig, items: &[(&str, f32)]) -> Pose {
+    let mut p = Pose::neutral(rig);
+    for (n, v) in items {
+        p.set(rig, n, *v).unwrap();
+    }
+    p
+}
+
+/// Vertices of lip triangles on one side of the lip line.
+fn lip_vertices(face: &Face, upper: bool) -> Vec<usize> {
+    let mut v: Vec<usize> = face
+        .mesh
+        .triangles
+        .iter()
+        .zip(&face.mesh.materials)
+        .filter(|(_, m)| **m == Material::Lips)
+        .flat_map(|(t, _)| t.iter().map(|&i| i as usize))
+        .filter(|&i| {
+            face.parts[i] == Part::Skin
+                && if upper {
+                    face.lip_side[i] > 0.0
+                } else {
+                    face.lip_side[i] < 0.0
+                }
+        })
+        .collect();
+    v.sort();
+    v.dedup();
+    v
+}
+
+fn inner_gap(face: &Face, p: &[Vec3]) -> f32 {
+    let u = p[face.landmark("upper_lip_inner_centre").unwrap() as usize];
+    let l = p[face.landmark("lower_lip_inner_centre").unwrap() as usize];
+    u.y - l.y
+}
+
+#[test]
+fn prepared_face_has_the_parts_and_keeps_landmark_ids() {
+    let (face, rig, _) = setup();
+    let skin = face.skin_vertex_count();
+    assert!(
+        (3000..20000).contains(&skin),
+        "a few thousand skin vertices, got {skin}"
+    );
+    // landmark ids survive subdivision: the nose tip is still the most forward skin vertex
+    let tip = face.landmark_position("nose_tip").unwrap();
+    let max_z = face.mesh.positions[..skin]
+        .iter()
+        .map(|p| p.z)
+        .fold(f32::MIN, f32::max);
+    assert!((tip.z - max_z).abs() < 0.1, "{} vs {}", tip.z, max_z);
+    // chin below mouth below nose below eyes below forehead
+    let y = |n: &str| face.landmark_position(n).unwrap().y;
+    assert!(y("chin") < y("lower_lip_outer_centre") && y("lower_lip_outer_centre") < y("nose_tip"));
+    assert!(
+        y("nose_tip") < y("upper_lid_centre_left")
+            && y("upper_lid_centre_left") < y("forehead_top")
+    );
+    // the subject's left is +x
+    assert!(face.landmark_position("mouth_corner_left").unwrap().x > 0.0);
+    for m in [
+        Material::Lips,
+        Material::Teeth,
+        Material::Gums,
+        Material::Tongue,
+        Material::Sclera,
+        Material::Iris,
+        Material::Pupil,
+        Material::Cavity,
+    ] {
+        assert!(face.mesh.materials.contains(&m), "{m:?} missing");
+    }
+    for part in [
+        Part::UpperTeeth,
+        Part::LowerTeeth,
+        Part::Tongue,
+        Part::EyeballLeft,
+        Part::EyeballRight,
+        Part::Attached,
+    ] {
+        assert!(face.parts.contains(&part), "{part:?} missing");
+    }
+    // exactly 25 muscles plus the jaw
+    assert_eq!(rig.muscle_count(), 25);
+    assert_eq!(rig.linear.len(), 24);
+    assert_eq!(
+        rig.controls
+            .iter()
+            .filter(|c| c.kind == ControlKind::Jaw)
+            .count(),
+        1
+    );
+    for name in [
+        "orbicularis_oris",
+        "risorius_left",
+        "depressor_labii_inferioris_right",
+        "levator_labii_superioris_left",
+        "zygomatic_major_right",
+        "triangularis_left",
+        "jaw",
+    ] {
+        assert!(rig.control(name).is_some(), "{name}");
+    }
+    // each linear muscle has a left and a right
+    let lefts = rig
+        .controls
+        .iter()
+        .filter(|c| c.name.ends_with("_left") && matches!(c.kind, ControlKind::Linear(_)))
+        .count();
+    assert_eq!(lefts, 12);
+}
+
+#[test]
+fn neutral_mouth_is_sealed_and_the_mouth_is_cut_open() {
+    let (face, rig, field) = setup();
+    let rest = field.evaluate(rig, &Pose::neutral(rig));
+    assert_eq!(rest, face.mesh.positions);
+    let g = inner_gap(face, &rest);
+    assert!(
+        (-0.06..=0.0).contains(&g),
+        "closed lips press together slightly: gap {g}"
+    );
+    // the inner lip centres are different vertices on different chains of one opening
+    assert!(face
+        .mouth
+        .upper
+        .contains(&face.landmark("upper_lip_inner_centre").unwrap()));
+    assert!(face
+        .mouth
+        .lower
+        .contains(&face.landmark("lower_lip_inner_centre").unwrap()));
+    // no triangle joins the upper and lower inner lips
+    let up: std::collections::HashSet<u32> = face.mouth.upper[1..face.mouth.upper.len() - 1]
+        .iter()
+        .copied()
+        .collect();
+    let lo: std::collections::HashSet<u32> = face.mouth.lower[1..face.mouth.lower.len() - 1]
+        .iter()
+        .copied()
+        .collect();
+    for t in &face.mesh.triangles {
+        assert!(
+            !(t.iter().any(|v| up.contains(v))
+                && t.iter().any(|v| lo.contains(v))
+                && t.iter().all(|v| up.contains(v) || lo.contains(v)))
+        );
+    }
+}
+
+#[test]
+fn jaw_opens_the_lips_and_keeps_the_upper_face() {
+    let (face, rig, field) = setup();
+    let open = field.evaluate(rig, &pose(rig, &[("jaw", 1.0)]));
+    let gap = inner_gap(face, &open);
+    assert!(
+        gap > 0.12 * face.height,
+        "open gap {gap} of face height {}",
+        face.height
+    );
+    let rest = &face.mesh.positions;
+    let forehead = face.landmark("forehead_top").unwrap() as usize;
+    let nose = face.landmark("nose_tip").unwrap() as usize;
+    for i in [
+        forehead,
+        nose,
+        face.landmark("upper_lip_outer_centre").unwrap() as usize,
+    ] {
+        assert!((open[i] - rest[i]).length() < 1e-6, "vertex {i} moved");
+    }
+    // every skin vertex above the nose tip stays put, and so do the upper teeth
+    let nose_y = rest[nose].y;
+    for (i, p) in rest.iter().enumerate() {
+        if (face.parts[i] == Part::Skin && p.y > nose_y) || face.parts[i] == Part::UpperTeeth {
+            assert!(
+                (open[i] - *p).length() < 1e-6,
+                "vertex {i} ({:?}) moved",
+                face.parts[i]
+            );
+        }
+    }
+    // the chin drops; the lower lip centre moves the most of the lip vertices
+    let chin = face.landmark("chin").unwrap() as usize;
+    assert!(open[chin].y < rest[chin].y - 1.0);
+    // lower teeth turn rigidly: distances between them are kept
+    let lower: Vec<usize> = (0..rest.len())
+        .filter(|&i| face.parts[i] == Part::LowerTeeth)
+        .collect();
+    let (a, b) = (lower[0], lower[lower.len() - 1]);
+    assert!(((open[a] - open[b]).length() - (rest[a] - rest[b]).length()).abs() < 1e-4);
+    // smoothly curved: along the lower lip the drop falls from the centre toward the corners
+    let drop = |i: u32| rest[i as usize].y - open[i as usize].y;
+    let lower_chain = &face.mouth.lower;
+    let centre = lower_chain.len() / 2;
+    let mid = drop(lower_chain[centre]);
+    assert!(
+        drop(lower_chain[centre / 2]) < mid && drop(lower_chain[1]) < drop(lower_chain[centre / 2])
+    );
+}
+
+#[test]
+fn lip_trim_keeps_each_muscle_to_its_lip() {
+    let (face, rig, field) = setup();
+    let rest = &face.mesh.positions;
+    let upper = lip_vertices(face, true);
+    let lower = lip_vertices(face, false);
+    assert!(upper.len() > 50 && lower.len() > 50);
+    for side in ["left", "right"] {
+        let lls = field.evaluate(
+            rig,
+            &pose(rig, &[(&format!("levator_labii_superioris_{side}"), 1.0)]),
+        );
+        assert!(
+            lower.iter().all(|&i| lls[i] == rest[i]),
+            "LLS moved the lower lip"
+        );
+        let moved = upper
+            .iter()
+            .filter(|&&i| (lls[i] - rest[i]).length() > 0.05)
+            .count();
+        assert!(
+            moved > 10,
+            "LLS must raise the upper lip ({moved} vertices moved)"
+        );
+        let dli = field.evaluate(
+            rig,
+            &pose(rig, &[(&format!("depressor_labii_inferioris_{side}"), 1.0)]),
+        );
+        assert!(
+            upper.iter().all(|&i| dli[i] == rest[i]),
+            "DLI moved the upper lip"
+        );
+        assert!(
+            lower
+                .iter()
+                .filter(|&&i| (dli[i] - rest[i]).length() > 0.05)
+                .count()
+                > 10
+        );
+    }
+}
+
+#[test]
+fn muscles_move_the_way_their_anatomy_says() {
+    let (face, rig, field) = setup();
+    let rest = &face.mesh.positions;
+    let at = |p: &[Vec3], n: &str| p[face.landmark(n).unwrap() as usize];
+    let d = |items: &[(&str, f32)], n: &str| {
+        let p = field.evaluate(rig, &pose(rig, items));
+        at(&p, n) - at(rest, n)
+    };
+    let zyg = d(&[("zygomatic_major_left", 1.0)], "mouth_corner_left");
+    assert!(
+        zyg.y > 0.3 && zyg.x > 0.2,
+        "zygomatic major raises the corner up and out: {zyg}"
+    );
+    assert_eq!(
+        d(&[("zygomatic_major_left", 1.0)], "mouth_corner_right"),
+        Vec3::ZERO,
+        "asymmetric"
+    );
+    let tri = d(&[("triangularis_right", 1.0)], "mouth_corner_right");
+    assert!(tri.y < -0.3, "triangularis lowers the corner: {tri}");
+    let ris = d(&[("risorius_left", 1.0)], "mouth_corner_left");
+    assert!(ris.x > 0.3 && ris.y.abs() < ris.x, "risorius widens: {ris}");
+    let fi = d(&[("frontalis_inner_left", 1.0)], "brow_inner_left");
+    assert!(fi.y > 0.3, "frontalis inner raises the inner brow: {fi}");
+    let fo = d(&[("frontalis_outer_right", 1.0)], "brow_outer_right");
+    assert!(fo.y > 0.25, "{fo}");
+    let cor = d(&[("corrugator_supercilii_left", 1.0)], "brow_mid_left");
+    assert!(
+        cor.x < -0.15 && cor.y < 0.0,
+        "corrugator draws the brow in and down: {cor}"
+    );
+    let ment = d(
+        &[("mentalis_left", 1.0), ("mentalis_right", 1.0)],
+        "chin_front",
+    );
+    assert!(ment.y > 0.15, "mentalis raises the chin: {ment}");
+    let llsan = d(
+        &[("levator_labii_superioris_alaeque_nasi_left", 1.0)],
+        "nose_ala_left",
+    );
+    assert!(llsan.y > 0.2, "{llsan}");
+    // the sphincter narrows the mouth and pushes the lips forward
+    let oo = field.evaluate(rig, &pose(rig, &[("orbicularis_oris", 1.0)]));
+    let width = |p: &[Vec3]| at(p, "mouth_corner_left").x - at(p, "mouth_corner_right").x;
+    assert!(
+        width(&oo) < width(rest) - 0.5,
+        "{} vs {}",
+        width(&oo),
+        width(rest)
+    );
+    assert!(at(&oo, "upper_lip_outer_centre").z > at(rest, "upper_lip_outer_centre").z + 0.4);
+    assert!(at(&oo, "lower_lip_outer_centre").z > at(rest, "lower_lip_outer_centre").z + 0.4);
+    // eyelids: -1 shuts the eye, +1 raises the lid
+    let shut = field.evaluate(rig, &pose(rig, &[("upper_lid_left", -1.0)]));
+    let lid_gap = |p: &[Vec3]| at(p, "upper_lid_centre_left").y - at(p, "lower_lid_centre_left").y;
+    assert!(lid_gap(&shut).abs() < 0.06, "shut gap {}", lid_gap(&shut));
+    assert!(lid_gap(rest) > 0.5);
+    let wide = field.evaluate(rig, &pose(rig, &[("upper_lid_left", 1.0)]));
+    assert!(lid_gap(&wide) > lid_gap(rest) + 0.1);
+    assert!(
+        (lid_gap(&field.evaluate(rig, &pose(rig, &[("upper_lid_right", -1.0)]))) - lid_gap(rest))
+            .abs()
+            < 1e-6
+    );
+}
+
+#[test]
+fn summation_from_rest_is_order_independent_and_clamps_hold() {
+    let (face, rig, field) = setup();
+    let rest = &face.mesh.positions;
+    let a = [("zygomatic_major_left", 0.7)];
+    let b = [("risorius_left", 0.9), ("orbicularis_oris", 0.5)];
+    let both = field.evaluate(rig, &pose(rig, &[a[0], b[0], b[1]]));
+    let pa = field.evaluate(rig, &pose(rig, &a));
+    let pb = field.evaluate(rig, &pose(rig, &b));
+    for i in 0..rest.len() {
+        let sum = rest[i] + (pa[i] - rest[i]) + (pb[i] - rest[i]);
+        assert!((both[i] - sum).length() < 1e-5);
+    }
+    // the reference path with the muscles listed in reverse order gives the same face
+    let mut reversed = rig.clone();
+    reversed.linear.reverse();
+    for c in &mut reversed.controls {
+        if let ControlKind::Linear(k) = c.kind {
+            c.kind = ControlKind::Linear(rig.linear.len() - 1 - k);
+        }
+    }
+    let p = pose(rig, &[a[0], b[0], b[1], ("jaw", 0.4)]);
+    let direct = evaluate_direct(face, rig, &p);
+    let rev = evaluate_direct(face, &reversed, &p);
+    for i in 0..rest.len() {
+        assert!((direct[i] - rev[i]).length() < 1e-5);
+    }
+    // a clamp caps the contraction: with clamp 0.6, 1.0 gives what 0.6 gives
+    let mut clamped = rig.clone();
+    let z = clamped.control("zygomatic_major_left").unwrap();
+    clamped.controls[z].clamp = 0.6;
+    let full = field.evaluate(&clamped, &pose(&clamped, &[("zygomatic_major_left", 1.0)]));
+    let six = field.evaluate(&clamped, &pose(&clamped, &[("zygomatic_major_left", 0.6)]));
+    assert_eq!(full, six);
+    let unclamped = field.evaluate(rig, &pose(rig, &[("zygomatic_major_left", 1.0)]));
+    assert_ne!(full, unclamped);
+}
+
+#[test]
+fn fast_path_matches_the_formulas() {
+    let (face, rig, field) = setup();
+    let tol = 1e-5 * face.height;
+    let mut poses = vec![Pose::neutral(rig)];
+    for i in 0..rig.controls.len() {
+        let mut p = Pose::neutral(rig);
+        p.values[i] = rig.controls[i].max;
+        poses.push(p);
+        if rig.controls[i].min < 0.0 {
+            let mut p = Pose::neutral(rig);
+            p.values[i] = rig.controls[i].min;
+            poses.push(p);
+        }
+    }
+    // and everything at once at odd values
+    let mut all = Pose::neutral(rig);
+    for (i, c) in rig.controls.iter().enumerate() {
+        all.values[i] = c.min + (c.max - c.min) * (0.3 + 0.05 * (i % 7) as f32);
+    }
+    poses.push(all);
+    for p in &poses {
+        let fast = field.evaluate(rig, p);
+        let direct = evaluate_direct(face, rig, p);
+        let worst = fast
+            .iter()
+            .zip(&direct)
+            .map(|(a, b)| (*a - *b).length())
+            .fold(0.0, f32::max);
+        assert!(worst <= tol, "fast vs direct differ by {worst}");
+    }
+}
+
+#[test]
+fn every_control_at_its_clamp_stays_on_the_face() {
+    let (face, rig, field) = setup();
+    let (lo, hi) = face.skin_bounds;
+    let margin = 0.1 * face.height;
+    for (i, c) in rig.controls.iter().enumerate() {
+        for v in [c.min, c.clamp] {
+            let mut p = Pose::neutral(rig);
+            p.values[i] = v;
+            for (k, q) in field.evaluate(rig, &p).iter().enumerate() {
+                assert!(q.is_finite(), "{} = {v}: NaN at {k}", c.name);
+                assert!(
+                    q.cmpge(lo - margin).all() && q.cmple(hi + margin).all(),
+                    "{} = {v}: vertex {k} at {q} leaves the face box",
+                    c.name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_rigs_and_poses_are_named() {
+    let (face, rig, _) = setup();
+    let broken = DEFAULT_RIG.replace(
+        "insertion = \"upper_lip_left\"",
+        "insertion = \"upper_lip_nowhere\"",
+    );
+    let e = RigSpec::parse(&broken, "mine.toml")
+        .unwrap()
+        .bind(face, "mine.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("mine.toml")
+            && e.contains("levator_labii_superioris_left")
+            && e.contains("upper_lip_nowhere"),
+        "{e}"
+    );
+    let e = RigSpec::parse(
+        "[[linear]]\nname = \"x\"\nzone_deg = \"wide\"\n",
+        "bad.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.starts_with("bad.toml: line 3"), "{e}");
+    let negative = DEFAULT_RIG.replacen("zone_deg = 30", "zone_deg = -3", 1);
+    let e = RigSpec::parse(&negative, "neg.toml")
+        .unwrap()
+        .bind(face, "neg.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("zone_deg must be a positive number"), "{e}");
+    let mut p = Pose::neutral(rig);
+    let e = p
+        .set(rig, "zygomatic_major_lft", 0.5)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("unknown control 'zygomatic_major_lft'") && e.contains("zygomatic_major_left"),
+        "{e}"
+    );
+    let e = p.set(rig, "jaw", 1.5).unwrap_err().to_string();
+    assert_eq!(e, "jaw = 1.5: out of range, allowed 0 to 1");
+    assert!(p.set(rig, "upper_lid_left", -1.0).is_ok());
+}
