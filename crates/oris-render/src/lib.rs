@@ -1,1 +1,203 @@
-//! placeholder
+//! oris-render: a headless, deterministic software renderer for oris faces.
+//!
+//! Contract: [`render`] takes a triangle mesh's topology and materials
+//! ([`TriMesh`]), one position per mesh vertex (rest or deformed, in
+//! centimetres), a [`Camera`] and [`RenderOptions`], and returns an sRGB
+//! [`RgbImage`] of exactly `width` x `height` pixels. The same inputs give the
+//! same bytes on the same build (single-threaded, no randomness, fixed-point
+//! coverage, table-based colour encoding). It draws perspective-projected,
+//! z-buffered, smooth Blinn-Phong-shaded triangles, both sides (a triangle
+//! seen from its back is drawn in the palette's `Cavity` look), anti-aliased
+//! by supersampling (coverage and depth per sample, box filter in linear
+//! light; lighting once per pixel and visible triangle, see `resolve`). Around it: camera presets that frame a given box
+//! ([`Camera::preset`]), atomic PNG writing ([`write_png_atomic`]) and labelled
+//! contact sheets ([`contact_sheet`]). It knows nothing about muscles, rigs,
+//! poses or animation: it only draws the positions it is given.
+//!
+//! Conventions: the face looks down +z toward the viewer, y is up, x is to the
+//! viewer's right. Lights are attached to the camera (see [`shade`]).
+
+pub mod camera;
+pub mod png;
+mod raster;
+mod resolve;
+pub mod shade;
+pub mod sheet;
+
+pub use camera::{Camera, ParseViewError, View};
+pub use png::{write_png_atomic, WritePngError};
+pub use shade::{Look, Palette};
+pub use sheet::contact_sheet;
+
+use glam::Vec3;
+use image::RgbImage;
+use oris_core::mesh::{Material, TriMesh};
+use raster::{Band, Projection};
+use resolve::{Rate, Resolver};
+use shade::{Encoder, Prepared};
+
+/// Image size, anti-aliasing, background and materials.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderOptions {
+    pub width: u32,
+    pub height: u32,
+    /// Samples per pixel along each axis (1 = none; 3 = 9 samples a pixel).
+    /// 0 is treated as 1.
+    pub supersample: u32,
+    /// sRGB background colour.
+    pub background: [u8; 3],
+    pub palette: Palette,
+}
+
+impl Default for RenderOptions {
+    fn default() -> RenderOptions {
+        RenderOptions {
+            width: 512,
+            height: 512,
+            supersample: 3,
+            background: [206, 210, 216],
+            palette: Palette::default(),
+        }
+    }
+}
+
+impl RenderOptions {
+    /// Defaults at the given size.
+    pub fn new(width: u32, height: u32) -> RenderOptions {
+        RenderOptions {
+            width,
+            height,
+            ..RenderOptions::default()
+        }
+    }
+
+    /// Width / height, for [`Camera::preset`].
+    pub fn aspect(&self) -> f32 {
+        self.width.max(1) as f32 / self.height.max(1) as f32
+    }
+}
+
+/// Draw `mesh`'s triangles at `positions` as seen by `camera`.
+///
+/// `positions` replaces `mesh.positions` (same length and order) so deformed
+/// frames reuse one topology; `mesh.materials` gives each triangle's look
+/// (missing entries are skin). Triangles are clipped against the camera's near
+/// plane ([`Camera::NEAR_CM`]); those reaching absurdly far off-screen after
+/// clipping are dropped. See the `resolve` module notes for how samples are
+/// shaded and filtered.
+///
+/// # Panics
+/// If `positions.len() != mesh.positions.len()` or a triangle index is out
+/// of range.
+pub fn render(
+    mesh: &TriMesh,
+    positions: &[Vec3],
+    camera: &Camera,
+    opts: &RenderOptions,
+) -> RgbImage {
+    render_at_rate(mesh, positions, camera, opts, Rate::PerPixel)
+}
+
+/// Output rows per band: the band's samples (ids and depths) stay in cache.
+const BAND_PIXEL_ROWS: u32 = 16;
+
+pub(crate) fn render_at_rate(
+    mesh: &TriMesh,
+    positions: &[Vec3],
+    camera: &Camera,
+    opts: &RenderOptions,
+    rate: Rate,
+) -> RgbImage {
+    assert_eq!(
+        positions.len(),
+        mesh.positions.len(),
+        "render: positions must have one entry per mesh vertex"
+    );
+    let s = opts.supersample.max(1);
+    let (w, h) = (opts.width, opts.height);
+    let (sw, sh) = (w * s, h * s);
+    let mut out = vec![0u8; w as usize * h as usize * 3];
+    if w == 0 || h == 0 {
+        return RgbImage::from_raw(w, h, out).expect("empty image");
+    }
+
+    let basis = camera.basis();
+    let to_cam = |p: Vec3| Vec3::new(p.dot(basis.right), p.dot(basis.up), p.dot(basis.back));
+    let cam_pos: Vec<Vec3> = positions.iter().map(|&p| to_cam(p - camera.eye)).collect();
+    let cam_n: Vec<Vec3> = mesh
+        .vertex_normals(positions)
+        .into_iter()
+        .map(to_cam)
+        .collect();
+    let proj = Projection::new(camera, sw, sh);
+    let tris = raster::prepare(&mesh.triangles, &cam_pos, &cam_n, &proj, |t, back| {
+        if back {
+            Material::Cavity as u8
+        } else {
+            mesh.materials.get(t).copied().unwrap_or(Material::Skin) as u8
+        }
+    });
+
+    let resolver = Resolver {
+        tris: &tris,
+        looks: Material::ALL.map(|m| Prepared::from_look(&opts.palette.look(m))),
+        lights: shade::lights(),
+        halves: shade::half_vectors(&shade::lights(), shade::VIEWER),
+        enc: Encoder::new(),
+        s,
+        width: w,
+        background: opts.background,
+        bg_linear: Vec3::from(opts.background.map(shade::srgb_to_linear)),
+        rate,
+    };
+    let band_rows = BAND_PIXEL_ROWS * s;
+    let bins = raster::bin(&tris, sw, sh, band_rows);
+    let mut band = Band::new(sw, band_rows);
+    for (b, list) in bins.iter().enumerate() {
+        let y0 = b as u32 * band_rows;
+        raster::rasterize_band(&tris, list, &mut band, y0, sh);
+        resolver.resolve(&band, &mut out);
+    }
+    RgbImage::from_raw(w, h, out).expect("buffer sized to the image")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::PathBuf;
+
+    fn canonical_face() -> TriMesh {
+        let root = std::env::var_os("ORIS_SHARED")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
+        let path = root.join("data/mediapipe/canonical_face_model.obj");
+        let text = std::fs::read_to_string(&path)
+            .unwrap_or_else(|e| panic!("{}: {e}; set ORIS_SHARED", path.display()));
+        TriMesh::from_obj(&text, "canonical").unwrap()
+    }
+
+    /// Shading once per pixel and triangle stays within a few levels of
+    /// shading every sample, and is identical where no edge crosses a pixel
+    /// and the lighting is linear enough.
+    #[test]
+    fn per_pixel_shading_matches_per_sample_reference() {
+        let face = canonical_face();
+        let opts = RenderOptions::new(200, 200);
+        for view in View::ALL {
+            let cam = Camera::preset(view, face.bounds(), 1.0);
+            let a = render_at_rate(&face, &face.positions, &cam, &opts, Rate::PerPixel);
+            let b = render_at_rate(&face, &face.positions, &cam, &opts, Rate::PerSample);
+            let (mut max, mut sum, mut n) = (0u8, 0u64, 0u64);
+            for (p, q) in a.pixels().zip(b.pixels()) {
+                for k in 0..3 {
+                    let d = p.0[k].abs_diff(q.0[k]);
+                    max = max.max(d);
+                    sum += d as u64;
+                    n += 1;
+                }
+            }
+            let mean = sum as f64 / n as f64;
+            assert!(max <= 12 && mean < 0.05, "{view}: max {max} mean {mean}");
+        }
+    }
+}

@@ -1,0 +1,85 @@
+//! Atomic PNG output: a reader never sees a half-written file.
+
+use image::codecs::png::PngEncoder;
+use image::{ExtendedColorType, ImageEncoder, RgbImage};
+use std::fs::{self, File, OpenOptions};
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Why [`write_png_atomic`] failed; names the final path.
+#[derive(Debug, thiserror::Error)]
+pub enum WritePngError {
+    #[error("cannot write {}: {source}", path.display())]
+    Io { path: PathBuf, source: io::Error },
+    #[error("cannot encode PNG for {}: {source}", path.display())]
+    Encode {
+        path: PathBuf,
+        source: image::ImageError,
+    },
+}
+
+static COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// Write `img` as PNG to `path`: encode into a new temporary file in the same
+/// directory (`.<name>.<pid>.<n>.tmp`), flush and sync it, then rename it over
+/// `path`. On failure the temporary file is removed and `path` is untouched.
+pub fn write_png_atomic(img: &RgbImage, path: impl AsRef<Path>) -> Result<(), WritePngError> {
+    let path = path.as_ref();
+    let io_err = |source| WritePngError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| io_err(io::Error::new(io::ErrorKind::InvalidInput, "no file name")))?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let tmp = dir.join(format!(
+        ".{}.{}.{}.tmp",
+        name.to_string_lossy(),
+        std::process::id(),
+        COUNTER.fetch_add(1, Ordering::Relaxed)
+    ));
+    let file = OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&tmp)
+        .map_err(io_err)?;
+    let result = encode_into(file, img).and_then(|()| fs::rename(&tmp, path).map_err(Into::into));
+    match result {
+        Ok(()) => {
+            // Make the rename durable where the platform allows it.
+            if let Ok(d) = File::open(&dir) {
+                let _ = d.sync_all();
+            }
+            Ok(())
+        }
+        Err(e) => {
+            let _ = fs::remove_file(&tmp);
+            Err(match e {
+                image::ImageError::IoError(source) => io_err(source),
+                source => WritePngError::Encode {
+                    path: path.to_path_buf(),
+                    source,
+                },
+            })
+        }
+    }
+}
+
+fn encode_into(file: File, img: &RgbImage) -> Result<(), image::ImageError> {
+    let mut w = BufWriter::new(file);
+    PngEncoder::new(&mut w).write_image(
+        img.as_raw(),
+        img.width(),
+        img.height(),
+        ExtendedColorType::Rgb8,
+    )?;
+    w.flush()?;
+    let file = w.into_inner().map_err(|e| e.into_error())?;
+    file.sync_all()?;
+    Ok(())
+}
