@@ -13,6 +13,7 @@ pub mod face;
 pub mod jaw;
 pub mod mesh;
 pub mod muscle;
+pub mod phoneme;
 pub mod pose;
 pub mod rig;
 pub mod subdivide;
