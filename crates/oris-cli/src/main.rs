@@ -4,8 +4,10 @@
 //! input (unknown muscle, value out of range, malformed rig or mesh, bad arguments).
 
 mod face_args;
+mod measure_cmd;
 mod muscles;
 mod pose_cmd;
+mod posture_args;
 mod sheet;
 
 use clap::{Parser, Subcommand};
@@ -30,6 +32,10 @@ enum Command {
     Sheet(sheet::SheetArgs),
     /// List the rig's muscles and other controls with what each does.
     Muscles(muscles::MusclesArgs),
+    /// Measure a posture (or every viseme): lip opening, width, protrusion, jaw, teeth, tongue.
+    Measure(measure_cmd::MeasureArgs),
+    /// List the emotions, action units and visemes.
+    Expressions(muscles::ExpressionsArgs),
 }
 
 /// An error that is the user's input, not the program's work (exit code 2).
@@ -54,6 +60,8 @@ fn main() -> ExitCode {
         Command::Pose(a) => pose_cmd::run(a),
         Command::Sheet(a) => sheet::run(a),
         Command::Muscles(a) => muscles::run(a),
+        Command::Measure(a) => measure_cmd::run(a),
+        Command::Expressions(a) => muscles::run_expressions(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -65,5 +73,14 @@ fn main() -> ExitCode {
                 ExitCode::from(1)
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_command_line_is_well_formed() {
+        use clap::CommandFactory;
+        super::Cli::command().debug_assert();
     }
 }

@@ -1,6 +1,7 @@
 //! `oris muscles`: the rig's controls and what each does.
 
 use crate::face_args::FaceArgs;
+use crate::posture_args::LibraryArgs;
 use anyhow::Result;
 use clap::Args;
 use oris_core::rig::ControlKind;
@@ -24,6 +25,7 @@ pub fn run(a: MusclesArgs) -> Result<()> {
             ControlKind::Sphincter => ("sphincter", "both"),
             ControlKind::Jaw => ("jaw", "-"),
             ControlKind::Eyelid(_) => ("eyelid", "-"),
+            ControlKind::Tongue(_) => ("tongue", "-"),
             ControlKind::GazeYaw | ControlKind::GazePitch => ("gaze", "-"),
         };
         println!(
@@ -34,6 +36,47 @@ pub fn run(a: MusclesArgs) -> Result<()> {
             format!("{}..{}", c.min, c.max),
             c.clamp,
             c.does
+        );
+    }
+    Ok(())
+}
+
+#[derive(Args)]
+pub struct ExpressionsArgs {
+    #[command(flatten)]
+    pub library: LibraryArgs,
+    #[command(flatten)]
+    pub face: FaceArgs,
+}
+
+pub fn run_expressions(a: ExpressionsArgs) -> Result<()> {
+    let (_face, rig) = a.face.load()?;
+    let lib = a.library.load(&rig)?;
+    println!("Emotions (--emotion NAME[:intensity]):");
+    for e in lib.expressions.emotions.values() {
+        println!(
+            "  {:<12} AUs {}",
+            e.name,
+            if e.aus.is_empty() { "-" } else { &e.aus }
+        );
+    }
+    println!("\nAction units (--au CODE[:intensity], L/R prefix for one side):");
+    for au in lib.expressions.aus.values() {
+        let muscles: Vec<String> = au
+            .posture
+            .values
+            .iter()
+            .map(|(n, v)| format!("{n} {v}"))
+            .collect();
+        println!("  AU{:<3} {:<22} {}", au.code, au.name, muscles.join(", "));
+    }
+    println!("\nVisemes (--viseme CODE[:t]); glides have a start and an end:");
+    for v in &lib.visemes.list {
+        println!(
+            "  {:<6} {:<12} {}",
+            v.code,
+            v.keep.as_deref().unwrap_or("-"),
+            if v.is_glide() { "glide" } else { "" }
         );
     }
     Ok(())

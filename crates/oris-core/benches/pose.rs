@@ -38,9 +38,13 @@ fn bench(c: &mut Criterion) {
                 black_box(&out);
             })
         });
-        group.bench_function(BenchmarkId::new("direct", &id), |b| b.iter(|| black_box(evaluate_direct(&face, &rig, black_box(&pose)))));
+        group.bench_function(BenchmarkId::new("direct", &id), |b| {
+            b.iter(|| black_box(evaluate_direct(&face, &rig, black_box(&pose))))
+        });
         if subdivisions == 4 {
-            group.bench_function(BenchmarkId::new("precompute", &id), |b| b.iter(|| black_box(PoseField::new(&face, &rig))));
+            group.bench_function(BenchmarkId::new("precompute", &id), |b| {
+                b.iter(|| black_box(PoseField::new(&face, &rig)))
+            });
         }
     }
     group.finish();

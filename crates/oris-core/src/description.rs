@@ -52,6 +52,7 @@ pub struct MouthParams {
 #[serde(deny_unknown_fields)]
 pub struct TeethParams {
     pub behind_lip: f32,
+    pub show_below_lip: f32,
     pub arch_half_width: f32,
     pub arch_depth: f32,
     pub upper_crown: f32,

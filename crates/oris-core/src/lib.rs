@@ -8,15 +8,19 @@
 //! line.
 
 pub mod description;
+pub mod expression;
 pub mod eye;
 pub mod face;
 pub mod jaw;
+pub mod measure;
 pub mod mesh;
 pub mod muscle;
 pub mod phoneme;
 pub mod pose;
 pub mod rig;
 pub mod subdivide;
+pub mod tongue;
+pub mod viseme;
 
 pub use face::Face;
 pub use mesh::{Material, TriMesh};

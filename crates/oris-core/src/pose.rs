@@ -94,6 +94,7 @@ struct Drive {
     sphincter: f32,
     jaw_angle: f32,
     lids: Vec<f32>,
+    tongue: Vec<f32>,
     gaze: Quat,
 }
 
@@ -103,6 +104,7 @@ fn drive(rig: &Rig, pose: &Pose) -> Drive {
         sphincter: 0.0,
         jaw_angle: 0.0,
         lids: vec![0.0; rig.eyelids.len()],
+        tongue: vec![0.0; rig.tongue.len()],
         gaze: Quat::IDENTITY,
     };
     let (mut yaw, mut pitch) = (0.0, 0.0);
@@ -113,6 +115,7 @@ fn drive(rig: &Rig, pose: &Pose) -> Drive {
             ControlKind::Sphincter => d.sphincter = v,
             ControlKind::Jaw => d.jaw_angle = v * rig.jaw.max_angle,
             ControlKind::Eyelid(k) => d.lids[k] = v,
+            ControlKind::Tongue(k) => d.tongue[k] = v,
             ControlKind::GazeYaw => yaw = v * rig.max_yaw,
             ControlKind::GazePitch => pitch = v * rig.max_pitch,
         }
@@ -152,10 +155,24 @@ pub fn evaluate_direct(face: &Face, rig: &Rig, pose: &Pose) -> Vec<Vec3> {
         let parent = disp[f.parent as usize];
         disp[f.vertex as usize] += parent * f.factor;
     }
+    for (i, p) in rest.iter().enumerate() {
+        if face.parts[i] == Part::Tongue {
+            for (t, &v) in rig.tongue.iter().zip(&d.tongue) {
+                disp[i] += t.displacement(&face.tongue, *p, v);
+            }
+        }
+    }
     if d.jaw_angle != 0.0 {
         let w = rig.jaw.weights(face);
         for (i, p) in rest.iter().enumerate() {
-            disp[i] += rig.jaw.displacement(*p, w[i], d.jaw_angle);
+            // skin sums the jaw's displacement from rest (2.1.3); what the jaw carries
+            // (the tongue, with its own controls) turns from where those put it
+            let from = if face.parts[i] == Part::Tongue {
+                *p + disp[i]
+            } else {
+                *p
+            };
+            disp[i] += rig.jaw.displacement(from, w[i], d.jaw_angle);
         }
     }
     for (lid, &a) in rig.eyelids.iter().zip(&d.lids) {
@@ -231,7 +248,10 @@ pub struct PoseField {
     rest: Vec<Vec3>,
     pub linear: Vec<Field>,
     pub sphincter: Field,
+    pub tongue: Vec<Field>,
     jaw: Turning,
+    /// Vertices the jaw carries after their own controls moved them (the tongue).
+    carried: Turning,
     lids: Vec<Turning>,
     eyeballs: Vec<(u32, u32, Vec3)>,
 }
@@ -252,12 +272,34 @@ impl PoseField {
             })
             .collect();
         let sphincter = Field::build(face, |_, p| rig.sphincter.displacement(p, 1.0));
-        let mut jaw = Turning::default();
+        let tongue = rig
+            .tongue
+            .iter()
+            .map(|t| {
+                let mut f = Field::default();
+                for (i, p) in face.mesh.positions.iter().enumerate() {
+                    if face.parts[i] == Part::Tongue {
+                        let d = t.displacement(&face.tongue, *p, 1.0);
+                        if d != Vec3::ZERO {
+                            f.vertices.push(i as u32);
+                            f.displacements.push(d);
+                        }
+                    }
+                }
+                f
+            })
+            .collect();
+        let (mut jaw, mut carried) = (Turning::default(), Turning::default());
         for (i, w) in rig.jaw.weights(face).into_iter().enumerate() {
             if w != 0.0 {
-                jaw.vertices.push(i as u32);
-                jaw.weights.push(w);
-                jaw.offsets.push(face.mesh.positions[i] - rig.jaw.pivot);
+                let t = if face.parts[i] == Part::Tongue {
+                    &mut carried
+                } else {
+                    &mut jaw
+                };
+                t.vertices.push(i as u32);
+                t.weights.push(w);
+                t.offsets.push(face.mesh.positions[i] - rig.jaw.pivot);
             }
         }
         let lids = rig
@@ -284,7 +326,9 @@ impl PoseField {
             rest: face.mesh.positions.clone(),
             linear,
             sphincter,
+            tongue,
             jaw,
+            carried,
             lids,
             eyeballs,
         }
@@ -299,12 +343,12 @@ impl PoseField {
         let d = drive(rig, pose);
         out.clear();
         out.extend_from_slice(&self.rest);
-        for (field, &k) in self
+        let muscles = self
             .linear
             .iter()
             .zip(&d.linear)
-            .chain(std::iter::once((&self.sphincter, &d.sphincter)))
-        {
+            .chain(std::iter::once((&self.sphincter, &d.sphincter)));
+        for (field, &k) in muscles.chain(self.tongue.iter().zip(&d.tongue)) {
             if k == 0.0 {
                 continue;
             }
@@ -314,12 +358,17 @@ impl PoseField {
         }
         if d.jaw_angle != 0.0 {
             let axis = rig.jaw.axis;
+            let rodrigues = |rel: Vec3, w: f32| {
+                let (s, c) = (w * d.jaw_angle).sin_cos();
+                rel * c + axis.cross(rel) * s + axis * (axis.dot(rel) * (1.0 - c)) - rel
+            };
             let t = &self.jaw;
             for ((&v, &w), &rel) in t.vertices.iter().zip(&t.weights).zip(&t.offsets) {
-                // Rodrigues' rotation of rel about the unit axis by w * angle
-                let (s, c) = (w * d.jaw_angle).sin_cos();
-                let rotated = rel * c + axis.cross(rel) * s + axis * (axis.dot(rel) * (1.0 - c));
-                out[v as usize] += rotated - rel;
+                out[v as usize] += rodrigues(rel, w);
+            }
+            for (&v, &w) in self.carried.vertices.iter().zip(&self.carried.weights) {
+                let rel = out[v as usize] - rig.jaw.pivot;
+                out[v as usize] += rodrigues(rel, w);
             }
         }
         for ((lid, t), &a) in rig.eyelids.iter().zip(&self.lids).zip(&d.lids) {

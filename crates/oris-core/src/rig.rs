@@ -12,6 +12,7 @@ use crate::eye::{Eyelid, Lid};
 use crate::face::Face;
 use crate::jaw::Jaw;
 use crate::muscle::{LinearMuscle, LipSide, Sphincter};
+use crate::tongue::{TongueAction, TongueControl};
 use glam::Vec3;
 use serde::Deserialize;
 
@@ -99,6 +100,16 @@ pub struct EyelidSpec {
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
+pub struct TongueSpec {
+    pub name: String,
+    pub action: TongueAction,
+    /// Travel at value 1 (reference cm).
+    pub max: f32,
+    pub does: String,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct GazeSpec {
     pub max_yaw_deg: f32,
     pub max_pitch_deg: f32,
@@ -113,6 +124,8 @@ pub struct RigSpec {
     #[serde(default)]
     pub eyelid: Vec<EyelidSpec>,
     pub gaze: GazeSpec,
+    #[serde(default)]
+    pub tongue: Vec<TongueSpec>,
 }
 
 fn one() -> f32 {
@@ -153,6 +166,7 @@ pub enum ControlKind {
     Sphincter,
     Jaw,
     Eyelid(usize),
+    Tongue(usize),
     GazeYaw,
     GazePitch,
 }
@@ -184,6 +198,7 @@ pub struct Rig {
     pub sphincter: Sphincter,
     pub jaw: Jaw,
     pub eyelids: Vec<Eyelid>,
+    pub tongue: Vec<TongueControl>,
     pub max_yaw: f32,
     pub max_pitch: f32,
 }
@@ -489,6 +504,27 @@ impl RigSpec {
                 )?;
             }
         }
+        let mut tongue = Vec::new();
+        for spec in &self.tongue {
+            positive(&spec.name, "max", spec.max)?;
+            let control = TongueControl {
+                action: spec.action,
+                max: spec.max * face.scale,
+            };
+            let (min, max) = control.range();
+            tongue.push(control);
+            push(
+                &mut controls,
+                Control {
+                    name: spec.name.clone(),
+                    kind: ControlKind::Tongue(tongue.len() - 1),
+                    min,
+                    max,
+                    clamp: max,
+                    does: spec.does.clone(),
+                },
+            )?;
+        }
         positive("gaze", "max_yaw_deg", self.gaze.max_yaw_deg)?;
         positive("gaze", "max_pitch_deg", self.gaze.max_pitch_deg)?;
         push(
@@ -519,6 +555,7 @@ impl RigSpec {
             sphincter,
             jaw,
             eyelids,
+            tongue,
             max_yaw: self.gaze.max_yaw_deg.to_radians(),
             max_pitch: self.gaze.max_pitch_deg.to_radians(),
         })

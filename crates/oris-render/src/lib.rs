@@ -32,7 +32,7 @@ pub use sheet::contact_sheet;
 use glam::Vec3;
 use image::RgbImage;
 use oris_core::mesh::{Material, TriMesh};
-use raster::{Band, Projection};
+use raster::{Band, Projection, NONE};
 use resolve::{Rate, Resolver};
 use shade::{Encoder, Prepared};
 
@@ -159,6 +159,48 @@ pub(crate) fn render_at_rate(
         resolver.resolve(&band, &mut out);
     }
     RgbImage::from_raw(w, h, out).expect("buffer sized to the image")
+}
+
+/// The mesh triangle seen at each pixel (row-major, `u32::MAX` where none), one sample a
+/// pixel, with the same camera and depth test as [`render`]: for measuring what is visible
+/// (how much of the teeth shows) without looking at colours.
+pub fn triangle_ids(
+    mesh: &TriMesh,
+    positions: &[Vec3],
+    camera: &Camera,
+    width: u32,
+    height: u32,
+) -> Vec<u32> {
+    assert_eq!(
+        positions.len(),
+        mesh.positions.len(),
+        "triangle_ids: one position per mesh vertex"
+    );
+    let mut out = vec![NONE; width as usize * height as usize];
+    if width == 0 || height == 0 {
+        return out;
+    }
+    let basis = camera.basis();
+    let to_cam = |p: Vec3| Vec3::new(p.dot(basis.right), p.dot(basis.up), p.dot(basis.back));
+    let cam_pos: Vec<Vec3> = positions.iter().map(|&p| to_cam(p - camera.eye)).collect();
+    let cam_n = vec![Vec3::Z; positions.len()];
+    let proj = Projection::new(camera, width, height);
+    let tris = raster::prepare(&mesh.triangles, &cam_pos, &cam_n, &proj, |_, _| 0);
+    let bins = raster::bin(&tris, width, height, BAND_PIXEL_ROWS);
+    let mut band = Band::new(width, BAND_PIXEL_ROWS);
+    for (b, list) in bins.iter().enumerate() {
+        let y0 = b as u32 * BAND_PIXEL_ROWS;
+        raster::rasterize_band(&tris, list, &mut band, y0, height);
+        for r in 0..BAND_PIXEL_ROWS.min(height.saturating_sub(y0)) {
+            for x in 0..width {
+                let id = band.ids[(r * width + x) as usize];
+                if id != NONE {
+                    out[((y0 + r) * width + x) as usize] = tris[id as usize].source;
+                }
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]

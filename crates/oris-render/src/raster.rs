@@ -49,6 +49,8 @@ pub(crate) struct Tri {
     pub d: [f32; 3],
     /// Index into the prepared looks (the material, or the back-face look).
     pub look: u8,
+    /// The mesh triangle this one was clipped from.
+    pub source: u32,
 }
 
 /// Where camera space lands on the (supersampled) image.
@@ -115,9 +117,10 @@ pub(crate) fn prepare(
             }
         }
         for k in 1..poly.len().saturating_sub(1) {
-            if let Some(setup) = setup([poly[0], poly[k], poly[k + 1]], proj, &|back| {
+            if let Some(mut setup) = setup([poly[0], poly[k], poly[k + 1]], proj, &|back| {
                 look_of(t, back)
             }) {
+                setup.source = t as u32;
                 out.push(setup);
             }
         }
@@ -195,6 +198,7 @@ fn setup(v: [ClipVert; 3], proj: &Projection, look_of: &dyn Fn(bool) -> u8) -> O
         y0: py[0],
         d,
         look: look_of(back),
+        source: 0,
     })
 }
 

@@ -71,6 +71,9 @@ pub struct Face {
     /// Incisal edges on the midline at rest.
     pub upper_incisor_edge: Vec3,
     pub lower_incisor_edge: Vec3,
+    pub tongue: mouth::TongueShape,
+    /// The tongue vertex at the tip (front-most).
+    pub tongue_tip: u32,
     /// Chin to forehead_top distance, and its ratio to the reference height.
     pub height: f32,
     pub scale: f32,
@@ -258,6 +261,10 @@ impl Face {
             parts.resize(mesh.positions.len(), part);
             lip_side.resize(mesh.positions.len(), 0.0);
         }
+        let tongue_tip = (0..mesh.positions.len())
+            .filter(|&i| parts[i] == Part::Tongue)
+            .max_by(|&a, &b| mesh.positions[a].z.total_cmp(&mesh.positions[b].z))
+            .expect("tongue has vertices") as u32;
         mesh.uvs.clear();
         let [left, right]: [Eye; 2] = eyes.try_into().expect("two eyes");
         Ok(Face {
@@ -269,6 +276,8 @@ impl Face {
             lip_line,
             mouth,
             eyes: [left, right],
+            tongue: mp.tongue_shape,
+            tongue_tip,
             upper_incisor_edge: mp.upper_edge,
             lower_incisor_edge: mp.lower_edge,
             height,

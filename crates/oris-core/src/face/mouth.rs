@@ -249,6 +249,16 @@ pub struct Mouthparts {
     /// Height of the upper incisors' edge and the front of the upper arch on the midline.
     pub upper_edge: Vec3,
     pub lower_edge: Vec3,
+    pub tongue_shape: TongueShape,
+}
+
+/// The tongue at rest, for its controls: tip (front-most point of its top), length along
+/// -z, half width, and the midline x.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TongueShape {
+    pub tip: Vec3,
+    pub length: f32,
+    pub half_width: f32,
 }
 
 /// Place the teeth behind the closed lips and the tongue behind the lower teeth.
@@ -273,7 +283,7 @@ pub fn mouthparts(
         half_width: 0.93 * t.arch_half_width * scale,
         depth: t.arch_depth * scale,
     };
-    let upper_edge_y = y0 + 0.03 * scale;
+    let upper_edge_y = y0 - t.show_below_lip * scale;
     let lower_edge_y = upper_edge_y + t.overbite * scale;
     let upper_teeth = dentition(&upper_arch, upper_edge_y, t.upper_crown, 1.0, scale);
     let lower_teeth = dentition(&lower_arch, lower_edge_y, t.lower_crown, -1.0, scale);
@@ -295,6 +305,11 @@ pub fn mouthparts(
         upper_teeth,
         lower_teeth,
         tongue,
+        tongue_shape: TongueShape {
+            tip: Vec3::new(cx, centre.y + half.y * 0.8, tip_z),
+            length: 2.0 * half.z,
+            half_width: half.x,
+        },
         upper_edge: Vec3::new(cx, upper_edge_y, upper_arch.front_z),
         lower_edge: Vec3::new(cx, lower_edge_y, lower_arch.front_z),
     }

@@ -1,0 +1,344 @@
+//! Postures, FACS action units and emotions, as data.
+//!
+//! Contract: a [`Posture`] is a set of named control values, written with side-less names
+//! for symmetric pairs ("zygomatic_major" means both sides) and resolved against a rig into a
+//! [`Pose`]: values summed, then clamped to each control's range. The FACS table
+//! (`assets/expressions/facs.toml`) defines action units as postures; AU strings such as
+//! `"6:0.8 12 L14:0.5"` (code, optional L/R side, optional intensity) combine them; emotions
+//! (`assets/expressions/emotions.toml`) are AU strings plus optional extra muscles, scaled by
+//! an intensity 0..1. User files add or override entries by name. Nothing here renders.
+
+use crate::pose::Pose;
+use crate::rig::Rig;
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+pub const FACS: &str = include_str!("../assets/expressions/facs.toml");
+pub const EMOTIONS: &str = include_str!("../assets/expressions/emotions.toml");
+
+/// Named control values (side-less names mean both sides).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Posture {
+    pub values: BTreeMap<String, f32>,
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum PostureError {
+    #[error("{source_name}: {message}")]
+    Syntax {
+        source_name: String,
+        message: String,
+    },
+    #[error("{source_name}: {what}: {reason}")]
+    Invalid {
+        source_name: String,
+        what: String,
+        reason: String,
+    },
+}
+
+impl Posture {
+    pub fn add(&mut self, name: &str, value: f32) {
+        *self.values.entry(name.to_string()).or_insert(0.0) += value;
+    }
+
+    pub fn scaled(&self, k: f32) -> Posture {
+        Posture {
+            values: self
+                .values
+                .iter()
+                .map(|(n, v)| (n.clone(), v * k))
+                .collect(),
+        }
+    }
+
+    pub fn add_posture(&mut self, other: &Posture) {
+        for (n, v) in &other.values {
+            self.add(n, *v);
+        }
+    }
+
+    /// The value for one control name, expanding side-less entries.
+    pub fn value_for(&self, control: &str) -> f32 {
+        let mut v = self.values.get(control).copied().unwrap_or(0.0);
+        for side in ["_left", "_right"] {
+            if let Some(base) = control.strip_suffix(side) {
+                v += self.values.get(base).copied().unwrap_or(0.0);
+            }
+        }
+        v
+    }
+
+    /// Check every name against the rig (a name must be a control, or the side-less stem of
+    /// a left/right pair).
+    pub fn check(&self, rig: &Rig) -> Result<(), String> {
+        for name in self.values.keys() {
+            let known = rig.control(name).is_some()
+                || (rig.control(&format!("{name}_left")).is_some()
+                    && rig.control(&format!("{name}_right")).is_some());
+            if !known {
+                return Err(format!("unknown control '{name}'"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Resolve into a pose: summed values clamped to each control's range.
+    pub fn to_pose(&self, rig: &Rig) -> Pose {
+        let mut pose = Pose::neutral(rig);
+        for (i, c) in rig.controls.iter().enumerate() {
+            pose.values[i] = self.value_for(&c.name).clamp(c.min, c.max);
+        }
+        pose
+    }
+
+    /// The same posture with left and right exchanged.
+    pub fn mirrored(&self) -> Posture {
+        let swap = |n: &str| {
+            if let Some(b) = n.strip_suffix("_left") {
+                format!("{b}_right")
+            } else if let Some(b) = n.strip_suffix("_right") {
+                format!("{b}_left")
+            } else {
+                n.to_string()
+            }
+        };
+        let mut m = Posture::default();
+        for (n, v) in &self.values {
+            let v = if n == "gaze_yaw" { -v } else { *v };
+            m.add(&swap(n), v);
+        }
+        m
+    }
+}
+
+/// Mirror a pose of a rig: exchange every `_left` control with its `_right` twin.
+pub fn mirror_pose(rig: &Rig, pose: &Pose) -> Pose {
+    let mut out = pose.clone();
+    for (i, c) in rig.controls.iter().enumerate() {
+        let twin = if let Some(b) = c.name.strip_suffix("_left") {
+            rig.control(&format!("{b}_right"))
+        } else if let Some(b) = c.name.strip_suffix("_right") {
+            rig.control(&format!("{b}_left"))
+        } else {
+            None
+        };
+        if let Some(j) = twin {
+            out.values[i] = pose.values[j];
+        }
+        if c.name == "gaze_yaw" {
+            out.values[i] = -pose.values[i];
+        }
+    }
+    out
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AuSpec {
+    name: String,
+    muscles: BTreeMap<String, f32>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FacsFile {
+    #[serde(default)]
+    unpaired: Vec<String>,
+    au: BTreeMap<String, AuSpec>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EmotionSpec {
+    #[serde(default)]
+    aus: String,
+    #[serde(default)]
+    muscles: BTreeMap<String, f32>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EmotionFile {
+    emotion: BTreeMap<String, EmotionSpec>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct ActionUnit {
+    pub code: u32,
+    pub name: String,
+    pub posture: Posture,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Emotion {
+    pub name: String,
+    /// The AU string it was written with (empty when none).
+    pub aus: String,
+    /// Full-intensity posture.
+    pub posture: Posture,
+}
+
+/// The FACS table and the emotions built on it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Expressions {
+    pub aus: BTreeMap<u32, ActionUnit>,
+    pub emotions: BTreeMap<String, Emotion>,
+    /// Side-less control names that are not left/right pairs (a one-sided AU gives them half).
+    pub unpaired: Vec<String>,
+}
+
+fn syntax(source: &str, text: &str, e: toml::de::Error) -> PostureError {
+    PostureError::Syntax {
+        source_name: source.to_string(),
+        message: crate::rig::toml_message(text, &e),
+    }
+}
+
+impl Expressions {
+    /// The embedded FACS table and emotions.
+    pub fn embedded() -> Expressions {
+        let mut x = Expressions {
+            aus: BTreeMap::new(),
+            emotions: BTreeMap::new(),
+            unpaired: Vec::new(),
+        };
+        x.add_facs(FACS, "<embedded facs.toml>")
+            .expect("embedded FACS table");
+        x.add_emotions(EMOTIONS, "<embedded emotions.toml>")
+            .expect("embedded emotions");
+        x
+    }
+
+    /// Add or replace action units from a FACS file.
+    pub fn add_facs(&mut self, text: &str, source: &str) -> Result<(), PostureError> {
+        let f: FacsFile = toml::from_str(text).map_err(|e| syntax(source, text, e))?;
+        for u in f.unpaired {
+            if !self.unpaired.contains(&u) {
+                self.unpaired.push(u);
+            }
+        }
+        for (code, spec) in f.au {
+            let n: u32 = code.parse().map_err(|_| PostureError::Invalid {
+                source_name: source.into(),
+                what: format!("au.{code}"),
+                reason: "an action unit is named by its FACS number".into(),
+            })?;
+            let mut posture = Posture::default();
+            for (m, v) in spec.muscles {
+                posture.add(&m, v);
+            }
+            self.aus.insert(
+                n,
+                ActionUnit {
+                    code: n,
+                    name: spec.name,
+                    posture,
+                },
+            );
+        }
+        Ok(())
+    }
+
+    /// Add or replace emotions; their AU strings are resolved against the current table.
+    pub fn add_emotions(&mut self, text: &str, source: &str) -> Result<(), PostureError> {
+        let f: EmotionFile = toml::from_str(text).map_err(|e| syntax(source, text, e))?;
+        for (name, spec) in f.emotion {
+            let mut posture =
+                self.parse_aus(&spec.aus)
+                    .map_err(|reason| PostureError::Invalid {
+                        source_name: source.into(),
+                        what: format!("emotion.{name}"),
+                        reason,
+                    })?;
+            for (m, v) in spec.muscles {
+                posture.add(&m, v);
+            }
+            self.emotions.insert(
+                name.clone(),
+                Emotion {
+                    name,
+                    aus: spec.aus,
+                    posture,
+                },
+            );
+        }
+        Ok(())
+    }
+
+    /// Parse an AU string: items "12", "12:0.6", "L14:0.8", "R12", separated by spaces,
+    /// commas or '+'; "AU" prefixes are allowed ("AU12:0.5").
+    pub fn parse_aus(&self, text: &str) -> Result<Posture, String> {
+        let mut out = Posture::default();
+        for item in text
+            .split(|c: char| c.is_whitespace() || c == ',' || c == '+')
+            .filter(|s| !s.is_empty())
+        {
+            let (code, intensity) = match item.split_once(':') {
+                Some((c, v)) => (
+                    c,
+                    v.parse::<f32>()
+                        .map_err(|_| format!("AU '{item}': '{v}' is not a number"))?,
+                ),
+                None => (item, 1.0),
+            };
+            if !(0.0..=1.0).contains(&intensity) {
+                return Err(format!("AU '{item}': intensity must be 0 to 1"));
+            }
+            let code = code.trim_start_matches("AU").trim_start_matches("au");
+            let (side, num) = match code.chars().next() {
+                Some('L') | Some('l') => (Some("_left"), &code[1..]),
+                Some('R') | Some('r') => (Some("_right"), &code[1..]),
+                _ => (None, code),
+            };
+            let n: u32 = num.parse().map_err(|_| {
+                format!("'{item}' is not an action unit (write e.g. 12, 12:0.5 or L14)")
+            })?;
+            let au = self.aus.get(&n).ok_or_else(|| {
+                format!(
+                    "AU {n} is not defined (defined: {})",
+                    self.aus
+                        .keys()
+                        .map(|k| k.to_string())
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                )
+            })?;
+            for (m, v) in &au.posture.values {
+                match side {
+                    None => out.add(m, v * intensity),
+                    // a one-sided AU moves that side of each pair; a side-less control at half
+                    Some(s) if m.ends_with("_left") || m.ends_with("_right") => {
+                        if m.ends_with(s) {
+                            out.add(m, v * intensity)
+                        }
+                    }
+                    Some(s) => {
+                        if !self.unpaired.iter().any(|u| u == m) {
+                            out.add(&format!("{m}{s}"), v * intensity)
+                        } else {
+                            out.add(m, 0.5 * v * intensity)
+                        }
+                    }
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// An emotion at an intensity (0..1).
+    pub fn emotion(&self, name: &str, intensity: f32) -> Result<Posture, String> {
+        let e = self.emotions.get(name).ok_or_else(|| {
+            format!(
+                "unknown emotion '{name}' (known: {})",
+                self.emotions.keys().cloned().collect::<Vec<_>>().join(", ")
+            )
+        })?;
+        if !(0.0..=1.0).contains(&intensity) || !intensity.is_finite() {
+            return Err(format!(
+                "emotion '{name}': intensity {intensity} must be 0 to 1"
+            ));
+        }
+        Ok(e.posture.scaled(intensity))
+    }
+}

@@ -1,0 +1,67 @@
+//! Measurements of a posed face, in face-relative units (fractions of the face's
+//! chin-to-forehead height), for tests, tables and tuning.
+//!
+//! Contract: from a prepared face, its rig and deformed positions, compute the inner-lip
+//! opening (largest vertical gap between the inner lips over the middle 60% of the current
+//! mouth width; 0 when they touch or press), the lip width (outer corners), protrusion (mean
+//! forward travel of the outer lip centres from rest), the jaw angle (of the lower teeth about
+//! the jaw axis, degrees), the tongue tip and the lower lip's edge relative to the upper
+//! incisors' edge. Visible teeth areas need a renderer and are measured by the caller.
+
+use crate::face::openings::Profile;
+use crate::face::{Face, Part};
+use crate::rig::Rig;
+use glam::Vec3;
+
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Measurements {
+    pub lip_opening: f32,
+    pub lip_width: f32,
+    pub protrusion: f32,
+    pub jaw_deg: f32,
+    /// Tongue tip minus upper incisor edge (x, y, z), face-relative.
+    pub tongue_tip: Vec3,
+    /// Lower lip's inner edge (midline) minus the upper incisor edge, face-relative.
+    pub lower_lip_to_upper_teeth: Vec3,
+}
+
+fn at(face: &Face, p: &[Vec3], name: &str) -> Vec3 {
+    p[face.landmark(name).unwrap_or(0) as usize]
+}
+
+pub fn measure(face: &Face, rig: &Rig, p: &[Vec3]) -> Measurements {
+    let h = face.height;
+    let upper = Profile::of(p, &face.mouth.upper, |q| q.y);
+    let lower = Profile::of(p, &face.mouth.lower, |q| q.y);
+    let (x0, x1) = upper.x_range();
+    let (cx, hw) = (0.5 * (x0 + x1), 0.5 * (x1 - x0));
+    let lip_opening = (0..=24)
+        .map(|k| cx + hw * 0.6 * (k as f32 / 12.0 - 1.0))
+        .map(|x| (upper.at(x) - lower.at(x)).max(0.0))
+        .fold(0.0, f32::max);
+    let rest = &face.mesh.positions;
+    let width = (at(face, p, "mouth_corner_left") - at(face, p, "mouth_corner_right")).length();
+    let fwd = |q: &[Vec3]| {
+        0.5 * (at(face, q, "upper_lip_outer_centre").z + at(face, q, "lower_lip_outer_centre").z)
+    };
+    // the jaw angle from the lower teeth: the turn of their front-most vertex about the pivot
+    let teeth = (0..rest.len())
+        .filter(|&i| face.parts[i] == Part::LowerTeeth)
+        .max_by(|&a, &b| rest[a].z.total_cmp(&rest[b].z));
+    let jaw_deg = teeth
+        .map(|i| {
+            let (r0, r1) = (rest[i] - rig.jaw.pivot, p[i] - rig.jaw.pivot);
+            let (a0, a1) = (r0.y.atan2(r0.z), r1.y.atan2(r1.z));
+            (a0 - a1).to_degrees()
+        })
+        .unwrap_or(0.0);
+    let edge = face.upper_incisor_edge;
+    Measurements {
+        lip_opening: lip_opening / h,
+        lip_width: width / h,
+        protrusion: (fwd(p) - fwd(rest)) / h,
+        jaw_deg,
+        tongue_tip: (p[face.tongue_tip as usize] - edge) / h,
+        lower_lip_to_upper_teeth: (at(face, p, "lower_lip_inner_centre") - edge) / h,
+    }
+}
