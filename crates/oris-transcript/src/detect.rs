@@ -40,11 +40,11 @@ pub(crate) fn detect(text: &str) -> Option<Format> {
     if t.starts_with('<') && t.contains("<mouthCue") {
         return Some(Format::RhubarbXml);
     }
-    if t.starts_with('{') || t.starts_with('[') {
-        return json(t);
-    }
     if native_toml(t) {
         return Some(Format::NativeToml);
+    }
+    if t.starts_with('{') || t.starts_with('[') {
+        return json(t);
     }
     if festival(t) {
         return Some(Format::Festival);

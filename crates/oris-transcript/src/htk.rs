@@ -161,6 +161,9 @@ pub(crate) fn parse_lab(text: &str, cx: &Cx) -> Res<Transcript> {
     build(cx, &data_lines(text), Format::HtkLab)
 }
 
+/// An MLF block: its name, the line of the name, its lines.
+type Block<'a> = (String, (usize, Vec<(usize, &'a str)>));
+
 /// `#!MLF!#` followed by `"*/name.lab"` blocks each ending in `.`; the first
 /// block (or the one named by `ParseOptions::entry`) is read.
 pub(crate) fn parse_mlf(text: &str, cx: &Cx) -> Res<Transcript> {
@@ -173,8 +176,8 @@ pub(crate) fn parse_mlf(text: &str, cx: &Cx) -> Res<Transcript> {
         }
         None => return Err(cx.err_nl("the file is empty")),
     }
-    let mut blocks: Vec<(String, (usize, Vec<(usize, &str)>))> = Vec::new();
-    let mut current: Option<(String, (usize, Vec<(usize, &str)>))> = None;
+    let mut blocks: Vec<Block> = Vec::new();
+    let mut current: Option<Block> = None;
     for &(n, l) in it {
         match &mut current {
             None => {

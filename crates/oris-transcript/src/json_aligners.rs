@@ -96,10 +96,7 @@ pub(crate) fn parse_gentle(text: &str, cx: &Cx) -> Res<Transcript> {
     let mut words = Tier::new("words", TierKind::Words);
     let mut phones = Tier::new("phones", TierKind::Phones);
     for w in root.arr("words", cx)? {
-        let aligned = w
-            .get("case")
-            .and_then(J::as_str)
-            .map_or(true, |c| c == "success");
+        let aligned = !matches!(w.get("case").and_then(J::as_str), Some(c) if c != "success");
         if !aligned || !w.has("start") {
             continue;
         }

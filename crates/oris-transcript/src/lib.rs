@@ -227,7 +227,7 @@ pub enum Format {
 }
 
 impl Format {
-    /// Every format, in detection order.
+    /// Every format (the order the detection failure message lists them in).
     pub const ALL: [Format; 18] = [
         Format::TextGrid,
         Format::TextGridChronological,

@@ -110,7 +110,7 @@ fn attr(tag: &str, name: &str) -> Option<String> {
 }
 
 pub(crate) fn parse_xml(text: &str, cx: &Cx) -> Res<Transcript> {
-    let line_of = |pos: usize| text[..pos].matches('\n').count() + 1;
+    let (mut counted, mut counted_line) = (0usize, 1usize);
     let mut segs = Vec::new();
     let mut pos = 0;
     while let Some(i) = text[pos..].find("<mouthCue") {
@@ -120,7 +120,9 @@ pub(crate) fn parse_xml(text: &str, cx: &Cx) -> Res<Transcript> {
         if !after.starts_with(|c: char| c.is_whitespace() || c == '>') {
             continue; // <mouthCues>
         }
-        let line = line_of(at);
+        counted_line += text[counted..at].matches('\n').count();
+        counted = at;
+        let line = counted_line;
         let close = after
             .find('>')
             .ok_or_else(|| cx.err(line, "a <mouthCue> tag is not closed"))?;

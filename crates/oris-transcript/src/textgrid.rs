@@ -28,6 +28,7 @@ pub(crate) fn tokenize(text: &str) -> Result<Vec<Token>, (usize, String)> {
     let chars: Vec<char> = text.chars().collect();
     let mut out = Vec::new();
     let (mut i, mut line) = (0usize, 1usize);
+    let mut first_multiline: Option<usize> = None;
     let newline = |chars: &[char], i: &mut usize, line: &mut usize| {
         if chars[*i] == '\r' && chars.get(*i + 1) == Some(&'\n') {
             *i += 1;
@@ -51,10 +52,18 @@ pub(crate) fn tokenize(text: &str) -> Result<Vec<Token>, (usize, String)> {
                 loop {
                     match chars.get(i) {
                         None => {
-                            return Err((
-                                start_line,
-                                "a string starting here never ends (missing '\"')".into(),
-                            ))
+                            return Err(match first_multiline {
+                                Some(m) if m < start_line => (
+                                    m,
+                                    "a string starting here runs over several lines and the \
+                                     quotes never balance (missing '\"'?)"
+                                        .into(),
+                                ),
+                                _ => (
+                                    start_line,
+                                    "a string starting here never ends (missing '\"')".into(),
+                                ),
+                            })
                         }
                         Some('"') if chars.get(i + 1) == Some(&'"') => {
                             s.push('"');
@@ -73,6 +82,9 @@ pub(crate) fn tokenize(text: &str) -> Result<Vec<Token>, (usize, String)> {
                             i += 1;
                         }
                     }
+                }
+                if line != start_line && first_multiline.is_none() {
+                    first_multiline = Some(start_line);
                 }
                 out.push(Token {
                     tok: Tok::Str(s),
@@ -255,10 +267,33 @@ fn tokens(text: &str, cx: &Cx) -> Res<(Vec<Token>, usize)> {
     Ok((toks, last_line))
 }
 
+/// On an error, point at a string that runs over several lines: a missing
+/// quote shifts every later token.
+fn with_hint(toks: &[Token], r: Res<Transcript>) -> Res<Transcript> {
+    r.map_err(|mut e| {
+        let multi = toks
+            .iter()
+            .find(|t| matches!(&t.tok, Tok::Str(s) if s.contains('\n')));
+        if let Some(t) = multi {
+            if e.line.is_some_and(|l| l > t.line) {
+                e.reason.push_str(&format!(
+                    " (the string starting at line {} runs over several lines: is a '\"' missing?)",
+                    t.line
+                ));
+            }
+        }
+        e
+    })
+}
+
 /// The long or short text form (`File type = "ooTextFile"`).
 pub(crate) fn parse_full(text: &str, cx: &Cx) -> Res<Transcript> {
     let (toks, last_line) = tokens(text, cx)?;
-    let mut r = Reader::new(&toks, cx, last_line);
+    with_hint(&toks, full(&toks, last_line, cx))
+}
+
+fn full(toks: &[Token], last_line: usize, cx: &Cx) -> Res<Transcript> {
+    let mut r = Reader::new(toks, cx, last_line);
     let (file_type, line) = r.string("the file type \"ooTextFile\"")?;
     if !file_type.starts_with("ooTextFile") {
         return Err(cx.err(
@@ -368,7 +403,11 @@ pub(crate) fn parse_full(text: &str, cx: &Cx) -> Res<Transcript> {
 /// entries `tier_number xmin xmax "text"` (or `tier_number time "mark"`).
 pub(crate) fn parse_chronological(text: &str, cx: &Cx) -> Res<Transcript> {
     let (toks, last_line) = tokens(text, cx)?;
-    let mut r = Reader::new(&toks, cx, last_line);
+    with_hint(&toks, chronological(&toks, last_line, cx))
+}
+
+fn chronological(toks: &[Token], last_line: usize, cx: &Cx) -> Res<Transcript> {
+    let mut r = Reader::new(toks, cx, last_line);
     let (head, line) = r.string("the header \"Praat chronological TextGrid text file\"")?;
     if !head.starts_with("Praat chronological TextGrid") {
         return Err(cx.err(
