@@ -18,7 +18,9 @@ pub mod muscle;
 pub mod phoneme;
 pub mod pose;
 pub mod rig;
+pub mod speech;
 pub mod subdivide;
+pub mod timeline;
 pub mod tongue;
 pub mod viseme;
 

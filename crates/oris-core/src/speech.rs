@@ -1,0 +1,165 @@
+//! Speech as phones with times: transcription labels resolved to inventory phonemes.
+//!
+//! Contract: take labelled intervals (seconds, any alphabet the phoneme layer knows) and give
+//! a sorted, gap-free list of [`Phone`]s over `0..duration`: a label that stands for several
+//! phonemes ("Y UW", "PT") is split into equal parts, empty labels and gaps are silence.
+//! Unknown symbols are errors that name the symbol and where it occurred. Nothing here
+//! knows about faces or frames.
+
+use crate::phoneme::{Alphabet, Alphabets, Inventory, UnknownSymbol};
+
+/// One labelled interval of a transcription.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Label {
+    pub start: f64,
+    pub end: f64,
+    pub text: String,
+    /// Where it came from, for error messages ("bobby.TextGrid:42").
+    pub location: String,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Phone {
+    pub start: f64,
+    pub end: f64,
+    /// Inventory code ("iy", "_").
+    pub code: String,
+}
+
+impl Phone {
+    pub fn centre(&self) -> f64 {
+        0.5 * (self.start + self.end)
+    }
+    pub fn duration(&self) -> f64 {
+        self.end - self.start
+    }
+}
+
+/// Resolve labels (in `alphabet`, or the detected one) into phones covering `0..duration`
+/// (`duration` None: up to the last label). Returns the phones and the alphabet used.
+pub fn resolve_phones(
+    labels: &[Label],
+    alphabet: Option<Alphabet>,
+    alphabets: &Alphabets,
+    inventory: &Inventory,
+    duration: Option<f64>,
+) -> Result<(Vec<Phone>, Alphabet), UnknownSymbol> {
+    let texts: Vec<&str> = labels.iter().map(|l| l.text.trim()).collect();
+    let alphabet = match alphabet.or_else(|| alphabets.detect(&texts)) {
+        Some(a) => a,
+        None => {
+            // name the first label no alphabet accepts in the most likely one (arpabet)
+            for l in labels {
+                alphabets
+                    .resolve(Alphabet::Arpabet, l.text.trim())
+                    .map_err(|e| e.at(l.location.clone()))?;
+            }
+            Alphabet::Arpabet
+        }
+    };
+    let mut sorted: Vec<&Label> = labels.iter().collect();
+    sorted.sort_by(|a, b| a.start.total_cmp(&b.start));
+    let mut phones: Vec<Phone> = Vec::new();
+    let silence = |start: f64, end: f64| Phone {
+        start,
+        end,
+        code: "_".into(),
+    };
+    let mut t = 0.0f64;
+    for l in sorted {
+        let codes = alphabets
+            .resolve(alphabet, l.text.trim())
+            .map_err(|e| e.at(l.location.clone()))?;
+        let (start, end) = (l.start.max(t), l.end.max(l.start.max(t)));
+        if start > t + 1e-6 {
+            phones.push(silence(t, start));
+        }
+        if end <= start {
+            continue;
+        }
+        let codes: Vec<&str> = codes
+            .into_iter()
+            .filter_map(|c| inventory.canonical(c))
+            .collect();
+        let codes = if codes.is_empty() { vec!["_"] } else { codes };
+        let step = (end - start) / codes.len() as f64;
+        for (k, c) in codes.iter().enumerate() {
+            let s = start + step * k as f64;
+            let e = if k + 1 == codes.len() { end } else { s + step };
+            phones.push(Phone {
+                start: s,
+                end: e,
+                code: c.to_string(),
+            });
+        }
+        t = end;
+    }
+    if let Some(d) = duration {
+        if d > t + 1e-6 {
+            phones.push(silence(t, d));
+        }
+    }
+    // merge consecutive silences
+    let mut merged: Vec<Phone> = Vec::with_capacity(phones.len());
+    for p in phones {
+        match merged.last_mut() {
+            Some(last) if last.code == "_" && p.code == "_" => last.end = p.end,
+            _ => merged.push(p),
+        }
+    }
+    Ok((merged, alphabet))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn label(s: f64, e: f64, t: &str) -> Label {
+        Label {
+            start: s,
+            end: e,
+            text: t.into(),
+            location: format!("x:{}", (s * 10.0) as i32),
+        }
+    }
+
+    #[test]
+    fn splits_gaps_and_multi_phoneme_labels() {
+        let (p, a) = resolve_phones(
+            &[
+                label(0.1, 0.2, "HH"),
+                label(0.2, 0.4, "Y UW"),
+                label(0.5, 0.6, ""),
+            ],
+            None,
+            Alphabets::dectalk(),
+            Inventory::dectalk(),
+            Some(1.0),
+        )
+        .unwrap();
+        assert_eq!(a, Alphabet::Arpabet);
+        let codes: Vec<&str> = p.iter().map(|p| p.code.as_str()).collect();
+        assert_eq!(codes, ["_", "hx", "yx", "uw", "_"]);
+        assert!((p[2].end - 0.3).abs() < 1e-9 && (p[3].start - 0.3).abs() < 1e-9);
+        assert_eq!(p.last().unwrap().end, 1.0);
+        for w in p.windows(2) {
+            assert!((w[0].end - w[1].start).abs() < 1e-9, "gap-free");
+        }
+    }
+
+    #[test]
+    fn unknown_symbols_name_the_place() {
+        let e = resolve_phones(
+            &[label(0.0, 0.1, "AA1"), label(0.1, 0.2, "QX")],
+            Some(Alphabet::Arpabet),
+            Alphabets::dectalk(),
+            Inventory::dectalk(),
+            None,
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().contains("'QX'") && e.to_string().contains("x:1"),
+            "{e}"
+        );
+    }
+}
