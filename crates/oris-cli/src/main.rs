@@ -3,12 +3,16 @@
 //! Exit codes: 0 success; 1 failure while working (an output could not be written); 2 bad
 //! input (unknown muscle, value out of range, malformed rig or mesh, bad arguments).
 
+mod animate_cmd;
+mod curves;
 mod face_args;
 mod measure_cmd;
 mod muscles;
+mod plot;
 mod pose_cmd;
 mod posture_args;
 mod sheet;
+mod video;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -26,6 +30,10 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Animate a transcription (with its audio) into a talking video, curves and a lip plot.
+    Animate(animate_cmd::AnimateArgs),
+    /// The paper's example, "one five zero zero six", happy, from an embedded transcription.
+    Demo(animate_cmd::DemoArgs),
     /// Render one posed face to a PNG.
     Pose(pose_cmd::PoseArgs),
     /// Render a labelled contact sheet (`muscles`: one tile per muscle at full contraction).
@@ -57,6 +65,8 @@ pub fn input_error(msg: impl Into<String>) -> anyhow::Error {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Animate(a) => animate_cmd::run_animate(a),
+        Command::Demo(a) => animate_cmd::run_demo(a),
         Command::Pose(a) => pose_cmd::run(a),
         Command::Sheet(a) => sheet::run(a),
         Command::Muscles(a) => muscles::run(a),

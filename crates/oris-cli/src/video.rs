@@ -1,0 +1,140 @@
+//! Writing an animation's frames: to a video through ffmpeg (found at run time) with the
+//! speech audio muxed in, or, when ffmpeg is absent or a directory is asked for, to a PNG
+//! frame sequence with the audio beside it as WAV. Frames stream to the encoder.
+
+use anyhow::Result;
+use oris_core::timeline::Animation;
+use oris_core::{Face, PoseField, Rig};
+use oris_media::{Audio, FrameSequence, VideoEncoder, VideoSpec};
+use oris_render::{render, Camera, RenderOptions};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+const VIDEO_EXTENSIONS: [&str; 4] = ["mp4", "mov", "mkv", "m4v"];
+
+/// fps as a rational the encoder takes (integers exactly; 29.97 as 30000/1001).
+pub fn fps_rational(fps: f64) -> (u32, u32) {
+    if (fps - fps.round()).abs() < 1e-9 {
+        (fps.round() as u32, 1)
+    } else {
+        ((fps * 1001.0).round() as u32, 1001)
+    }
+}
+
+/// Where the time went (seconds).
+#[derive(Default, Debug)]
+pub struct Split {
+    pub deform: f64,
+    pub render: f64,
+    pub encode: f64,
+}
+
+enum Sink {
+    Video(VideoEncoder),
+    Frames(FrameSequence),
+}
+
+#[allow(clippy::too_many_arguments)]
+pub fn write(
+    out: &Path,
+    face: &Face,
+    rig: &Rig,
+    field: &PoseField,
+    anim: &Animation,
+    camera: &Camera,
+    ropts: &RenderOptions,
+    audio: Option<&Audio>,
+    audio_path: Option<&Path>,
+    quiet: bool,
+) -> Result<Split> {
+    let wants_video = out
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| VIDEO_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()));
+    let (w, h) = (ropts.width, ropts.height);
+    let mut sink = if wants_video {
+        let (num, den) = fps_rational(anim.fps);
+        let mut spec = VideoSpec::new(w, h, num, den);
+        if let Some(a) = audio_path {
+            spec = spec.with_audio(a);
+        }
+        match VideoEncoder::start(spec, out) {
+            Ok(enc) => Sink::Video(enc),
+            Err(oris_media::MediaError::FfmpegMissing { .. }) => {
+                let dir = frames_dir(out);
+                eprintln!(
+                    "oris: ffmpeg was not found, so no video: writing PNG frames and the audio as WAV to {} instead.\n      Install ffmpeg (e.g. `apt-get install ffmpeg`) or set ORIS_FFMPEG to make {}.",
+                    dir.display(),
+                    out.display()
+                );
+                Sink::Frames(FrameSequence::create(&dir, w, h)?)
+            }
+            Err(e) => return Err(e.into()),
+        }
+    } else {
+        Sink::Frames(FrameSequence::create(out, w, h)?)
+    };
+    let bar = (!quiet && anim.poses.len() as f64 > anim.fps).then(|| {
+        let b = indicatif::ProgressBar::new(anim.poses.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{msg} [{bar:40}] {pos}/{len} frames, {eta} left",
+            )
+            .unwrap()
+            .progress_chars("=> "),
+        );
+        b.set_message("rendering");
+        b
+    });
+    let mut split = Split::default();
+    let mut positions = Vec::new();
+    for pose in &anim.poses {
+        let t0 = Instant::now();
+        field.evaluate_into(rig, pose, &mut positions);
+        let t1 = Instant::now();
+        let img = render(&face.mesh, &positions, camera, ropts);
+        let t2 = Instant::now();
+        match &mut sink {
+            Sink::Video(e) => e.push_frame(img.as_raw())?,
+            Sink::Frames(f) => f.push_frame(img.as_raw())?,
+        }
+        split.deform += (t1 - t0).as_secs_f64();
+        split.render += (t2 - t1).as_secs_f64();
+        split.encode += t2.elapsed().as_secs_f64();
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    }
+    let t = Instant::now();
+    let done = match sink {
+        Sink::Video(e) => e.finish()?.output,
+        Sink::Frames(f) => {
+            let dir = f.dir().to_path_buf();
+            f.finish(audio)?;
+            dir
+        }
+    };
+    split.encode += t.elapsed().as_secs_f64();
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    if !quiet {
+        eprintln!(
+            "oris: wrote {} ({} frames; deform {:.2} s, render {:.2} s, encode {:.2} s)",
+            done.display(),
+            anim.poses.len(),
+            split.deform,
+            split.render,
+            split.encode
+        );
+    }
+    Ok(split)
+}
+
+fn frames_dir(out: &Path) -> PathBuf {
+    let stem = out
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("animation");
+    out.with_file_name(format!("{stem}_frames"))
+}
