@@ -1,0 +1,496 @@
+//! Reading audio: containers detected from their first bytes, decoded with `symphonia`.
+//!
+//! Crate choice: `symphonia` 0.5 (pure Rust, no system libraries, so the product builds
+//! anywhere) with default features off and only these on:
+//! * `wav` + `pcm` — RIFF/WAVE with PCM 8/16/24/32-bit integer, 32/64-bit float and
+//!   `WAVE_FORMAT_EXTENSIBLE` (hound would have covered WAV too, but not 64-bit float, and
+//!   one decoding path for every format keeps the error handling in one place);
+//! * `flac` — native FLAC streams;
+//! * `ogg` + `vorbis` — OGG/Vorbis;
+//! * `mp3` — MPEG-1/2 layer III, read with gapless trimming so the encoder delay and
+//!   padding announced in the LAME/Xing header are removed.
+//!
+//! Left out on purpose: `mkv`, `isomp4`, `aac`, `alac`, `adpcm` (no speech input of the
+//! project uses them; they are refused with an error naming the container). Symphonia 0.6
+//! needs Rust 1.85, above the workspace's 1.80.
+//!
+//! Bad files never panic: the container is checked before decoding, a decode that stops
+//! before the frame count the header announces is reported as truncated, and a panic
+//! inside the decoder is caught and turned into [`MediaError::Decode`].
+
+use std::io::Cursor;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::Path;
+
+use symphonia::core::audio::SampleBuffer;
+use symphonia::core::codecs::{DecoderOptions, CODEC_TYPE_NULL};
+use symphonia::core::errors::Error as SymError;
+use symphonia::core::formats::FormatOptions;
+use symphonia::core::io::MediaSourceStream;
+use symphonia::core::meta::MetadataOptions;
+use symphonia::core::probe::Hint;
+
+use crate::MediaError;
+
+/// Decoded audio: interleaved samples in `-1.0..=1.0`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Audio {
+    /// Frames per second.
+    pub sample_rate: u32,
+    /// Interleaved channels per frame.
+    pub channels: u16,
+    /// `frames * channels` samples, channel-interleaved, nominally in `-1.0..=1.0`.
+    pub samples: Vec<f32>,
+}
+
+impl Audio {
+    /// Number of frames (samples per channel).
+    pub fn frames(&self) -> usize {
+        if self.channels == 0 {
+            0
+        } else {
+            self.samples.len() / self.channels as usize
+        }
+    }
+
+    /// Length in seconds (`frames / sample_rate`; 0 for a zero rate).
+    pub fn duration(&self) -> f64 {
+        if self.sample_rate == 0 {
+            0.0
+        } else {
+            self.frames() as f64 / self.sample_rate as f64
+        }
+    }
+
+    /// The channels averaged into one.
+    pub fn mono(&self) -> Vec<f32> {
+        let ch = self.channels.max(1) as usize;
+        if ch == 1 {
+            return self.samples.clone();
+        }
+        self.samples
+            .chunks_exact(ch)
+            .map(|f| f.iter().sum::<f32>() / ch as f32)
+            .collect()
+    }
+}
+
+/// The audio containers [`read_audio`] recognises from content.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Container {
+    /// RIFF/WAVE.
+    Wav,
+    /// Native FLAC (`fLaC`).
+    Flac,
+    /// OGG (Vorbis inside).
+    Ogg,
+    /// MPEG audio layer III, with or without an ID3v2 tag in front.
+    Mp3,
+}
+
+impl Container {
+    /// Recognises the container from the first bytes of a file, whatever its name.
+    /// `Err` carries a description of what was found instead.
+    pub fn detect(bytes: &[u8]) -> Result<Container, String> {
+        let at = |i: usize, m: &[u8]| bytes.len() >= i + m.len() && &bytes[i..i + m.len()] == m;
+        if at(0, b"RIFF") && at(8, b"WAVE") {
+            return Ok(Container::Wav);
+        }
+        if at(0, b"fLaC") {
+            return Ok(Container::Flac);
+        }
+        if at(0, b"OggS") {
+            if bytes.windows(8).take(512).any(|w| w == b"OpusHead") {
+                return Err(
+                    "OGG/Opus (no Opus decoder is built in; convert to WAV/FLAC/Vorbis)".into(),
+                );
+            }
+            return Ok(Container::Ogg);
+        }
+        if at(0, b"ID3") || is_mpeg_audio_sync(bytes) {
+            return Ok(Container::Mp3);
+        }
+        let what = if at(0, b"RF64") || at(0, b"BW64") {
+            "RF64/BW64 (64-bit WAV)"
+        } else if at(0, b"RIFX") {
+            "big-endian RIFX WAV"
+        } else if at(0, b"RIFF") {
+            "a RIFF file that is not WAVE"
+        } else if at(0, b"FORM") {
+            "AIFF"
+        } else if at(4, b"ftyp") {
+            "MP4/M4A"
+        } else if at(0, &[0x1A, 0x45, 0xDF, 0xA3]) {
+            "Matroska/WebM"
+        } else if bytes.len() < 4 {
+            "too few bytes for any header"
+        } else {
+            "no known audio header (raw PCM needs read_raw_pcm)"
+        };
+        Err(format!("{what}; expected WAV, FLAC, OGG/Vorbis or MP3"))
+    }
+
+    fn extension(self) -> &'static str {
+        match self {
+            Container::Wav => "wav",
+            Container::Flac => "flac",
+            Container::Ogg => "ogg",
+            Container::Mp3 => "mp3",
+        }
+    }
+}
+
+fn is_mpeg_audio_sync(b: &[u8]) -> bool {
+    // 11 sync bits, a valid version, layer III, a bitrate index that is neither free nor bad.
+    b.len() >= 4
+        && b[0] == 0xFF
+        && b[1] & 0xE0 == 0xE0
+        && b[1] & 0x18 != 0x08
+        && b[1] & 0x06 == 0x02
+        && b[2] & 0xF0 != 0xF0
+        && b[2] & 0x0C != 0x0C
+}
+
+/// Reads and decodes a whole audio file; the container is detected from its content.
+pub fn read_audio(path: &Path) -> Result<Audio, MediaError> {
+    let bytes = std::fs::read(path).map_err(|e| MediaError::io(path, "read", e))?;
+    if bytes.is_empty() {
+        return Err(MediaError::Empty {
+            path: path.into(),
+            detail: "the file has 0 bytes".into(),
+        });
+    }
+    let container = Container::detect(&bytes).map_err(|reason| MediaError::UnsupportedFormat {
+        path: path.into(),
+        reason,
+    })?;
+    match catch_unwind(AssertUnwindSafe(|| decode(path, container, bytes))) {
+        Ok(result) => result,
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown".into());
+            Err(MediaError::Decode {
+                path: path.into(),
+                reason: format!("decoder panicked: {what}"),
+            })
+        }
+    }
+}
+
+/// The sample rate a file's header announces, without decoding it (`None` if unreadable).
+pub(crate) fn header_sample_rate(path: &Path) -> Option<u32> {
+    let file = std::fs::File::open(path).ok()?;
+    let mss = MediaSourceStream::new(Box::new(file), Default::default());
+    catch_unwind(AssertUnwindSafe(|| {
+        let probed = symphonia::default::get_probe()
+            .format(
+                &Hint::new(),
+                mss,
+                &FormatOptions::default(),
+                &MetadataOptions::default(),
+            )
+            .ok()?;
+        probed.format.default_track()?.codec_params.sample_rate
+    }))
+    .ok()
+    .flatten()
+}
+
+fn decode(path: &Path, container: Container, bytes: Vec<u8>) -> Result<Audio, MediaError> {
+    let decode_err = |reason: String| MediaError::Decode {
+        path: path.into(),
+        reason,
+    };
+    let sym_err = |what: &str, e: SymError| match e {
+        SymError::Unsupported(s) => MediaError::UnsupportedFormat {
+            path: path.into(),
+            reason: format!("{} {what}: {s}", container.extension()),
+        },
+        SymError::IoError(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => {
+            MediaError::Truncated {
+                path: path.into(),
+                detail: format!("the file ends early (while reading its {what})"),
+            }
+        }
+        other => decode_err(format!("{what}: {other}")),
+    };
+
+    let mss = MediaSourceStream::new(Box::new(Cursor::new(bytes)), Default::default());
+    let mut hint = Hint::new();
+    hint.with_extension(container.extension());
+    let opts = FormatOptions {
+        enable_gapless: true,
+        ..Default::default()
+    };
+    let probed = symphonia::default::get_probe()
+        .format(&hint, mss, &opts, &MetadataOptions::default())
+        .map_err(|e| sym_err("header", e))?;
+    let mut format = probed.format;
+    let track = format
+        .tracks()
+        .iter()
+        .find(|t| t.codec_params.codec != CODEC_TYPE_NULL)
+        .ok_or_else(|| decode_err("no audio track".into()))?
+        .clone();
+    let mut decoder = symphonia::default::get_codecs()
+        .make(&track.codec_params, &DecoderOptions::default())
+        .map_err(|e| sym_err("codec", e))?;
+
+    let mut samples: Vec<f32> = Vec::new();
+    let mut rate = track.codec_params.sample_rate;
+    let mut channels: Option<usize> = None;
+    let mut buf: Option<SampleBuffer<f32>> = None;
+    let (mut packets, mut bad_packets, mut first_bad) = (0u64, 0u64, None::<String>);
+    let mut ended_early = false;
+    loop {
+        let packet = match format.next_packet() {
+            Ok(p) => p,
+            Err(SymError::IoError(e)) if e.kind() == std::io::ErrorKind::UnexpectedEof => break,
+            Err(SymError::ResetRequired) => break,
+            Err(SymError::IoError(e)) => {
+                ended_early = true;
+                first_bad.get_or_insert_with(|| e.to_string());
+                break;
+            }
+            Err(e) => {
+                ended_early = true;
+                first_bad.get_or_insert_with(|| e.to_string());
+                break;
+            }
+        };
+        if packet.track_id() != track.id {
+            continue;
+        }
+        packets += 1;
+        match decoder.decode(&packet) {
+            Ok(decoded) => {
+                let spec = *decoded.spec();
+                let ch = spec.channels.count();
+                match channels {
+                    None => channels = Some(ch),
+                    Some(c) if c != ch => {
+                        return Err(decode_err(format!(
+                            "channel count changes from {c} to {ch}"
+                        )))
+                    }
+                    _ => {}
+                }
+                rate.get_or_insert(spec.rate);
+                let need = decoded.capacity() as u64;
+                if !matches!(&buf, Some(b) if b.capacity() as u64 >= need) {
+                    buf = Some(SampleBuffer::new(need, spec));
+                }
+                let b = buf.as_mut().expect("sample buffer just made");
+                b.copy_interleaved_ref(decoded);
+                samples.extend_from_slice(b.samples());
+            }
+            Err(SymError::DecodeError(msg)) => {
+                bad_packets += 1;
+                first_bad.get_or_insert_with(|| msg.to_string());
+            }
+            Err(SymError::IoError(e)) => {
+                bad_packets += 1;
+                first_bad.get_or_insert_with(|| e.to_string());
+            }
+            Err(e) => return Err(sym_err("packet", e)),
+        }
+    }
+
+    let channels = channels
+        .or_else(|| track.codec_params.channels.map(|c| c.count()))
+        .unwrap_or(1);
+    let frames = samples.len() as u64 / channels.max(1) as u64;
+    if let Some(expected) = track.codec_params.n_frames {
+        // Lossless containers must deliver every announced frame; lossy ones may differ by
+        // up to one packet of encoder delay/padding bookkeeping.
+        let slack = match container {
+            Container::Wav | Container::Flac => 0,
+            Container::Ogg | Container::Mp3 => 2304,
+        };
+        if frames + slack < expected {
+            return Err(MediaError::Truncated {
+                path: path.into(),
+                detail: format!(
+                    "the header announces {expected} frames, only {frames} could be decoded (the rest is missing or damaged{})",
+                    first_bad.map(|m| format!(": {m}")).unwrap_or_default()
+                ),
+            });
+        }
+    }
+    if bad_packets > 0 || ended_early {
+        return Err(decode_err(format!(
+            "{bad_packets} of {packets} packets are corrupt{}: {}",
+            if ended_early {
+                " and the stream ends in error"
+            } else {
+                ""
+            },
+            first_bad.unwrap_or_default()
+        )));
+    }
+    if frames == 0 {
+        return Err(MediaError::Empty {
+            path: path.into(),
+            detail: "no audio samples".into(),
+        });
+    }
+    let sample_rate = rate
+        .filter(|&r| r > 0)
+        .ok_or_else(|| decode_err("no sample rate".into()))?;
+    let channels =
+        u16::try_from(channels).map_err(|_| decode_err(format!("{channels} channels")))?;
+    Ok(Audio {
+        sample_rate,
+        channels,
+        samples,
+    })
+}
+
+/// Sample layouts of headerless PCM for [`read_raw_pcm`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RawFormat {
+    /// Unsigned 8-bit (128 = silence).
+    U8,
+    /// Signed 16-bit little-endian (`s16le`, e.g. goforward.raw).
+    S16Le,
+    /// Signed 16-bit big-endian.
+    S16Be,
+    /// Signed 24-bit little-endian, packed in 3 bytes.
+    S24Le,
+    /// Signed 32-bit little-endian.
+    S32Le,
+    /// IEEE float 32-bit little-endian.
+    F32Le,
+    /// IEEE float 64-bit little-endian.
+    F64Le,
+}
+
+impl RawFormat {
+    /// Bytes per sample.
+    pub fn bytes(self) -> usize {
+        match self {
+            RawFormat::U8 => 1,
+            RawFormat::S16Le | RawFormat::S16Be => 2,
+            RawFormat::S24Le => 3,
+            RawFormat::S32Le | RawFormat::F32Le => 4,
+            RawFormat::F64Le => 8,
+        }
+    }
+
+    fn sample(self, b: &[u8]) -> f32 {
+        match self {
+            RawFormat::U8 => (b[0] as f32 - 128.0) / 128.0,
+            RawFormat::S16Le => i16::from_le_bytes([b[0], b[1]]) as f32 / 32768.0,
+            RawFormat::S16Be => i16::from_be_bytes([b[0], b[1]]) as f32 / 32768.0,
+            RawFormat::S24Le => {
+                (i32::from_le_bytes([0, b[0], b[1], b[2]]) >> 8) as f32 / 8_388_608.0
+            }
+            RawFormat::S32Le => {
+                i32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f32 / 2_147_483_648.0
+            }
+            RawFormat::F32Le => f32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+            RawFormat::F64Le => {
+                f64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]) as f32
+            }
+        }
+    }
+}
+
+/// Reads headerless interleaved PCM whose layout the caller knows.
+pub fn read_raw_pcm(
+    path: &Path,
+    sample_rate: u32,
+    channels: u16,
+    format: RawFormat,
+) -> Result<Audio, MediaError> {
+    if sample_rate == 0 || channels == 0 {
+        return Err(MediaError::Invalid(format!(
+            "{}: raw PCM needs a sample rate and channel count above 0 (got {sample_rate} Hz, {channels} channels)",
+            path.display()
+        )));
+    }
+    let bytes = std::fs::read(path).map_err(|e| MediaError::io(path, "read", e))?;
+    if bytes.is_empty() {
+        return Err(MediaError::Empty {
+            path: path.into(),
+            detail: "the file has 0 bytes".into(),
+        });
+    }
+    let frame = format.bytes() * channels as usize;
+    if bytes.len() % frame != 0 {
+        return Err(MediaError::Truncated {
+            path: path.into(),
+            detail: format!(
+                "{} bytes is not a whole number of {frame}-byte frames ({format:?}, {channels} channels): {} trailing bytes",
+                bytes.len(),
+                bytes.len() % frame
+            ),
+        });
+    }
+    let samples = bytes
+        .chunks_exact(format.bytes())
+        .map(|b| format.sample(b))
+        .collect();
+    Ok(Audio {
+        sample_rate,
+        channels,
+        samples,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn detects_containers_from_magic_bytes() {
+        assert_eq!(
+            Container::detect(b"RIFF\0\0\0\0WAVEfmt "),
+            Ok(Container::Wav)
+        );
+        assert_eq!(Container::detect(b"fLaC\0\0\0\x22"), Ok(Container::Flac));
+        assert_eq!(Container::detect(b"OggS\0\x02rest"), Ok(Container::Ogg));
+        assert_eq!(
+            Container::detect(b"ID3\x04\0\0\0\0\0\0"),
+            Ok(Container::Mp3)
+        );
+        assert_eq!(
+            Container::detect(&[0xFF, 0xFB, 0x90, 0x64]),
+            Ok(Container::Mp3)
+        );
+        assert!(Container::detect(b"RF64\0\0\0\0WAVE")
+            .unwrap_err()
+            .contains("RF64"));
+        assert!(Container::detect(b"\0\0\0\x20ftypM4A ")
+            .unwrap_err()
+            .contains("MP4"));
+        assert!(Container::detect(b"hello world")
+            .unwrap_err()
+            .contains("no known audio header"));
+    }
+
+    #[test]
+    fn audio_duration_and_mono() {
+        let a = Audio {
+            sample_rate: 4,
+            channels: 2,
+            samples: vec![1.0, 0.0, 0.5, 0.5, -1.0, 1.0],
+        };
+        assert_eq!(a.frames(), 3);
+        assert!((a.duration() - 0.75).abs() < 1e-12);
+        assert_eq!(a.mono(), vec![0.5, 0.5, 0.0]);
+    }
+
+    #[test]
+    fn raw_formats_decode_full_scale() {
+        assert_eq!(RawFormat::S16Le.sample(&[0x00, 0x80]), -1.0);
+        assert_eq!(RawFormat::S16Be.sample(&[0x40, 0x00]), 0.5);
+        assert_eq!(RawFormat::S24Le.sample(&[0, 0, 0x80]), -1.0);
+        assert_eq!(RawFormat::U8.sample(&[128]), 0.0);
+        assert_eq!(RawFormat::F32Le.sample(&0.25f32.to_le_bytes()), 0.25);
+        assert_eq!(RawFormat::F64Le.sample(&(-0.5f64).to_le_bytes()), -0.5);
+    }
+}

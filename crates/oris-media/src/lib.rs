@@ -1,0 +1,32 @@
+//! # oris-media — plain media in and out
+//!
+//! **Contract.** This crate takes audio files (WAV in any common PCM/float layout, FLAC,
+//! OGG/Vorbis, MP3, detected from their bytes, or headerless raw PCM) and gives back
+//! interleaved `f32` samples ([`Audio`]); it writes audio as 16-bit WAV atomically; it takes
+//! a stream of tightly packed RGB24 frames plus an optional audio file and gives back an
+//! H.264/AAC video written by the `ffmpeg` program found at run time ([`VideoEncoder`]),
+//! or, when the caller chooses so because ffmpeg is absent, a numbered PNG sequence with a
+//! WAV beside it ([`FrameSequence`]); and it reads what `ffprobe` says about a file
+//! ([`probe`]). Every output appears whole or not at all (temp file + rename, cleanup on
+//! error or drop), and every error names the file and the reason instead of panicking.
+//! It must not know about faces, muscles, phonemes, timelines or rendering: frames are
+//! bytes with a width and height, audio is samples with a rate and channel count, and the
+//! caller decides which frames to push and when to fall back.
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+mod audio;
+mod error;
+mod probe;
+mod sequence;
+mod tools;
+mod video;
+mod wav;
+
+pub use audio::{read_audio, read_raw_pcm, Audio, Container, RawFormat};
+pub use error::MediaError;
+pub use probe::{probe, Probe, StreamInfo};
+pub use sequence::{FrameSequence, SequenceStats};
+pub use tools::{find_ffmpeg, find_ffprobe, FFMPEG_ENV, FFPROBE_ENV};
+pub use video::{EncodeStats, VideoEncoder, VideoSpec};
+pub use wav::write_wav_atomic;

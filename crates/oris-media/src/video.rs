@@ -1,0 +1,421 @@
+//! Video output: RGB24 frames streamed into the `ffmpeg` program's stdin, encoded as
+//! H.264 (libx264, yuv420p) with optional AAC audio, written to a temp file beside the
+//! destination and renamed into place by [`VideoEncoder::finish`].
+//!
+//! Timing: frames are read at exactly `fps_num/fps_den`, so the video stream lasts
+//! `frames * fps_den / fps_num`. The audio input starts at zero and is neither cut nor
+//! padded (no `-shortest`, which would cut the video to a shorter audio track). The MP4
+//! muxer hides the AAC encoder's 1024-sample priming behind an edit list, so ffprobe
+//! reports both streams starting at 0; the movie timescale is set to a multiple of the
+//! audio sample rate and the frame rate so edit lists are exact instead of rounded to the
+//! default milliseconds (which shortened 1.194625 s of audio to 1.194 s).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use tempfile::TempPath;
+
+use crate::tools::{locate, parent_dir, tail_lines, FFMPEG_ENV};
+use crate::MediaError;
+
+const X264_PRESETS: [&str; 10] = [
+    "ultrafast",
+    "superfast",
+    "veryfast",
+    "faster",
+    "fast",
+    "medium",
+    "slow",
+    "slower",
+    "veryslow",
+    "placebo",
+];
+const STDERR_LINES: usize = 20;
+
+/// What to encode: frame size and rate, optional audio file, quality.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VideoSpec {
+    /// Frame width in pixels (even: yuv420p halves the chroma planes).
+    pub width: u32,
+    /// Frame height in pixels (even).
+    pub height: u32,
+    /// Frame rate numerator (30 for 30 fps, 30000 for 29.97).
+    pub fps_num: u32,
+    /// Frame rate denominator (1, or 1001 for 29.97).
+    pub fps_den: u32,
+    /// An audio file ffmpeg can read (e.g. from [`crate::write_wav_atomic`]), muxed as AAC
+    /// from time zero.
+    pub audio: Option<PathBuf>,
+    /// x264 constant rate factor, 0..=51 (lower is better; default 20).
+    pub crf: u8,
+    /// x264 preset (default "veryfast").
+    pub preset: String,
+}
+
+impl VideoSpec {
+    /// A spec with the default quality (crf 20, preset veryfast) and no audio.
+    pub fn new(width: u32, height: u32, fps_num: u32, fps_den: u32) -> Self {
+        VideoSpec {
+            width,
+            height,
+            fps_num,
+            fps_den,
+            audio: None,
+            crf: 20,
+            preset: "veryfast".into(),
+        }
+    }
+
+    /// The same spec with `audio` muxed in.
+    pub fn with_audio(mut self, audio: impl Into<PathBuf>) -> Self {
+        self.audio = Some(audio.into());
+        self
+    }
+
+    /// Bytes in one rgb24 frame.
+    pub fn frame_bytes(&self) -> usize {
+        self.width as usize * self.height as usize * 3
+    }
+
+    /// Seconds covered by `frames` frames.
+    pub fn duration_of(&self, frames: u64) -> f64 {
+        frames as f64 * self.fps_den as f64 / self.fps_num as f64
+    }
+
+    fn validate(&self) -> Result<(), MediaError> {
+        let bad = |m: String| Err(MediaError::Invalid(m));
+        if self.width == 0 || self.height == 0 {
+            return bad(format!(
+                "video size {}x{} is empty",
+                self.width, self.height
+            ));
+        }
+        if self.width % 2 != 0 || self.height % 2 != 0 {
+            return bad(format!(
+                "H.264 with yuv420p needs even width and height, got {}x{}: render or pad the frames to {}x{}",
+                self.width,
+                self.height,
+                self.width + self.width % 2,
+                self.height + self.height % 2
+            ));
+        }
+        if self.fps_num == 0 || self.fps_den == 0 {
+            return bad(format!(
+                "frame rate {}/{} must be positive",
+                self.fps_num, self.fps_den
+            ));
+        }
+        if self.crf > 51 {
+            return bad(format!("crf {} is outside x264's 0..=51", self.crf));
+        }
+        if !X264_PRESETS.contains(&self.preset.as_str()) {
+            return bad(format!(
+                "unknown x264 preset {:?}; one of {}",
+                self.preset,
+                X264_PRESETS.join(", ")
+            ));
+        }
+        if let Some(a) = &self.audio {
+            if !a.is_file() {
+                return bad(format!("audio file {} does not exist", a.display()));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What [`VideoEncoder::finish`] produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EncodeStats {
+    /// The file written.
+    pub output: PathBuf,
+    /// Frames encoded.
+    pub frames: u64,
+    /// Video duration in seconds (`frames * fps_den / fps_num`).
+    pub duration: f64,
+    /// Size of the file in bytes.
+    pub bytes: u64,
+    /// Wall time from `start` to the rename.
+    pub elapsed: Duration,
+}
+
+/// A running ffmpeg that turns pushed frames into a video file.
+///
+/// Nothing appears at the destination until [`finish`](Self::finish) succeeds; dropping
+/// the encoder earlier (or any error) kills ffmpeg and removes the temp file.
+#[derive(Debug)]
+pub struct VideoEncoder {
+    spec: VideoSpec,
+    output: PathBuf,
+    child: Option<Child>,
+    stdin: Option<ChildStdin>,
+    stderr: Option<JoinHandle<String>>,
+    temp: Option<TempPath>,
+    frames: u64,
+    started: Instant,
+}
+
+impl VideoEncoder {
+    /// Checks the spec, finds ffmpeg and starts it writing to a temp file beside `output`.
+    pub fn start(spec: VideoSpec, output: &Path) -> Result<Self, MediaError> {
+        spec.validate()?;
+        let ffmpeg = locate(FFMPEG_ENV, "ffmpeg", None)
+            .map_err(|env_value| MediaError::FfmpegMissing { env_value })?;
+        let name = output
+            .file_name()
+            .ok_or_else(|| {
+                MediaError::Invalid(format!("output {} has no file name", output.display()))
+            })?
+            .to_string_lossy()
+            .into_owned();
+        let ext = output
+            .extension()
+            .map(|e| e.to_string_lossy().to_lowercase());
+        let dir = parent_dir(output);
+        let temp = tempfile::Builder::new()
+            .prefix(&format!(".{name}."))
+            .suffix(&match &ext {
+                Some(e) => format!(".part.{e}"),
+                None => ".part".into(),
+            })
+            .tempfile_in(dir)
+            .map_err(|e| MediaError::io(dir, "create temp file", e))?
+            .into_temp_path();
+
+        let mut cmd = Command::new(&ffmpeg);
+        cmd.args(["-hide_banner", "-nostats", "-loglevel", "error", "-y"]);
+        cmd.args(["-f", "rawvideo", "-pix_fmt", "rgb24"]);
+        cmd.arg("-s").arg(format!("{}x{}", spec.width, spec.height));
+        cmd.arg("-r")
+            .arg(format!("{}/{}", spec.fps_num, spec.fps_den));
+        cmd.args(["-i", "-"]);
+        if let Some(a) = &spec.audio {
+            cmd.arg("-i").arg(a);
+        }
+        cmd.args(["-map", "0:v:0"]);
+        cmd.args([
+            "-c:v",
+            "libx264",
+            "-pix_fmt",
+            "yuv420p",
+            "-preset",
+            &spec.preset,
+        ]);
+        cmd.arg("-crf").arg(spec.crf.to_string());
+        if spec.audio.is_some() {
+            cmd.args(["-map", "1:a:0", "-c:a", "aac", "-b:a", "160k"]);
+        }
+        let mov_family = matches!(ext.as_deref(), None | Some("mp4" | "m4v" | "mov"));
+        if mov_family {
+            cmd.args(["-movflags", "+faststart"]);
+            let rate = spec
+                .audio
+                .as_deref()
+                .and_then(crate::audio::header_sample_rate);
+            cmd.arg("-movie_timescale")
+                .arg(movie_timescale(rate, spec.fps_num).to_string());
+        }
+        if ext.is_none() {
+            cmd.args(["-f", "mp4"]);
+        }
+        cmd.arg(&*temp);
+        cmd.stdin(Stdio::piped())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped());
+        let mut child = cmd.spawn().map_err(|e| match e.kind() {
+            std::io::ErrorKind::NotFound => MediaError::FfmpegMissing {
+                env_value: Some(ffmpeg.clone()),
+            },
+            _ => MediaError::io(&ffmpeg, "run", e),
+        })?;
+        let stdin = child.stdin.take();
+        let stderr = child.stderr.take().map(|s| tail_lines(s, STDERR_LINES));
+        Ok(VideoEncoder {
+            spec,
+            output: output.to_path_buf(),
+            child: Some(child),
+            stdin,
+            stderr,
+            temp: Some(temp),
+            frames: 0,
+            started: Instant::now(),
+        })
+    }
+
+    /// The spec this encoder was started with.
+    pub fn spec(&self) -> &VideoSpec {
+        &self.spec
+    }
+
+    /// Frames pushed so far.
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    /// Sends one frame: `width * height * 3` bytes, rows top to bottom, RGB per pixel.
+    pub fn push_frame(&mut self, rgb: &[u8]) -> Result<(), MediaError> {
+        let expected = self.spec.frame_bytes();
+        if rgb.len() != expected {
+            return Err(MediaError::FrameSize {
+                index: self.frames + 1,
+                got: rgb.len(),
+                expected,
+                width: self.spec.width,
+                height: self.spec.height,
+            });
+        }
+        let Some(stdin) = self.stdin.as_mut() else {
+            return Err(self.tool_error("the encoder has already failed".into(), String::new()));
+        };
+        if let Err(e) = stdin.write_all(rgb) {
+            let tail = self.abort();
+            return Err(self.tool_error(
+                format!("ffmpeg stopped reading frame {}: {e}", self.frames + 1),
+                tail,
+            ));
+        }
+        self.frames += 1;
+        Ok(())
+    }
+
+    /// Closes the frame stream, waits for ffmpeg and renames the file into place.
+    pub fn finish(mut self) -> Result<EncodeStats, MediaError> {
+        if self.frames == 0 {
+            self.abort();
+            return Err(MediaError::Invalid(format!(
+                "no frames were pushed for {}",
+                self.output.display()
+            )));
+        }
+        drop(self.stdin.take());
+        let status = self.child.take().map(|mut c| c.wait());
+        let tail = self
+            .stderr
+            .take()
+            .and_then(|h| h.join().ok())
+            .unwrap_or_default();
+        match status {
+            Some(Ok(s)) if s.success() => {}
+            Some(Ok(s)) => return Err(self.tool_error(format!("ffmpeg exited with {s}"), tail)),
+            Some(Err(e)) => return Err(self.tool_error(format!("waiting for ffmpeg: {e}"), tail)),
+            None => return Err(self.tool_error("the encoder has already failed".into(), tail)),
+        }
+        let temp = self.temp.take().expect("temp file lives until finish");
+        let bytes = std::fs::metadata(&temp).map(|m| m.len()).unwrap_or(0);
+        if bytes == 0 {
+            return Err(
+                self.tool_error("ffmpeg exited successfully but wrote nothing".into(), tail)
+            );
+        }
+        crate::tools::make_readable(&temp);
+        temp.persist(&self.output)
+            .map_err(|e| MediaError::io(&self.output, "rename temp file into place", e.error))?;
+        Ok(EncodeStats {
+            output: self.output.clone(),
+            frames: self.frames,
+            duration: self.spec.duration_of(self.frames),
+            bytes,
+            elapsed: self.started.elapsed(),
+        })
+    }
+
+    /// Kills ffmpeg, removes the temp file and returns the stderr tail.
+    fn abort(&mut self) -> String {
+        drop(self.stdin.take());
+        if let Some(mut child) = self.child.take() {
+            // It may have exited already (that is why a write failed): wait either way.
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+        drop(self.temp.take());
+        self.stderr
+            .take()
+            .and_then(|h| h.join().ok())
+            .unwrap_or_default()
+    }
+
+    fn tool_error(&self, reason: String, stderr_tail: String) -> MediaError {
+        MediaError::Tool {
+            program: "ffmpeg",
+            path: self.output.clone(),
+            reason,
+            stderr_tail,
+        }
+    }
+}
+
+impl Drop for VideoEncoder {
+    fn drop(&mut self) {
+        self.abort();
+    }
+}
+
+/// A movie timescale in which one audio sample and one frame period are whole ticks (and,
+/// without audio, milliseconds too), when that stays reasonably small.
+fn movie_timescale(sample_rate: Option<u32>, fps_num: u32) -> u64 {
+    let fps = fps_num.max(1) as u64;
+    let base = sample_rate.filter(|&r| r > 0).map_or(1000, u64::from);
+    let l = base / gcd(base, fps) * fps;
+    if l <= 20_000_000 {
+        l
+    } else {
+        base
+    }
+}
+
+fn gcd(a: u64, b: u64) -> u64 {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn odd_sizes_and_bad_settings_are_refused_before_ffmpeg_runs() {
+        let err = VideoEncoder::start(VideoSpec::new(641, 480, 30, 1), Path::new("/tmp/never.mp4"))
+            .err()
+            .unwrap();
+        let msg = err.to_string();
+        assert!(msg.contains("even") && msg.contains("642x480"), "{msg}");
+        let mut s = VideoSpec::new(64, 48, 30, 1);
+        s.preset = "warp".into();
+        assert!(matches!(s.validate(), Err(MediaError::Invalid(_))));
+        s.preset = "veryfast".into();
+        s.crf = 60;
+        assert!(s.validate().is_err());
+        let s = VideoSpec::new(64, 48, 30, 0);
+        assert!(s.validate().is_err());
+        let s = VideoSpec::new(64, 48, 30, 1).with_audio("/nonexistent/a.wav");
+        assert!(s
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("/nonexistent/a.wav"));
+        assert!(!Path::new("/tmp/never.mp4").exists());
+    }
+
+    #[test]
+    fn spec_arithmetic() {
+        let s = VideoSpec::new(64, 48, 30000, 1001);
+        assert_eq!(s.frame_bytes(), 64 * 48 * 3);
+        assert!((s.duration_of(30000) - 1001.0).abs() < 1e-9);
+        assert_eq!((s.crf, s.preset.as_str()), (20, "veryfast"));
+    }
+
+    #[test]
+    fn timescale_holds_samples_and_frames() {
+        assert_eq!(movie_timescale(Some(48000), 30), 48000);
+        assert_eq!(movie_timescale(Some(44100), 30000), 4_410_000);
+        assert_eq!(movie_timescale(Some(16000), 25), 16000);
+        assert_eq!(movie_timescale(None, 30), 3000);
+        assert_eq!(movie_timescale(None, 30000), 30000);
+    }
+}
