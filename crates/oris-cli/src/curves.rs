@@ -52,7 +52,8 @@ pub fn write_atomic(path: &std::path::Path, text: &str) -> anyhow::Result<()> {
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
         .unwrap_or(std::path::Path::new("."));
-    let mut tmp = tempfile::NamedTempFile::new_in(dir)
+    let mut tmp = oris_media::output_temp_builder()
+        .tempfile_in(dir)
         .with_context(|| format!("{}: cannot write", path.display()))?;
     std::io::Write::write_all(&mut tmp, text.as_bytes())
         .with_context(|| format!("{}: cannot write", path.display()))?;

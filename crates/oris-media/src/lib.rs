@@ -30,3 +30,16 @@ pub use sequence::{FrameSequence, SequenceStats};
 pub use tools::{find_ffmpeg, find_ffprobe, FFMPEG_ENV, FFPROBE_ENV};
 pub use video::{EncodeStats, VideoEncoder, VideoSpec};
 pub use wav::write_wav_atomic;
+
+/// A temp-file builder for outputs: tempfile creates files 0600, but a published output
+/// should read like any other file the user makes (0644).
+pub fn output_temp_builder<'a, 'b>() -> tempfile::Builder<'a, 'b> {
+    #[allow(unused_mut)]
+    let mut b = tempfile::Builder::new();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        b.permissions(std::fs::Permissions::from_mode(0o644));
+    }
+    b
+}

@@ -156,7 +156,7 @@ fn write_png(
     width: u32,
     height: u32,
 ) -> Result<(), MediaError> {
-    let tmp = tempfile::Builder::new()
+    let tmp = crate::output_temp_builder()
         .prefix(".oris-frame-")
         .suffix(".part")
         .tempfile_in(dir)

@@ -175,7 +175,7 @@ impl VideoEncoder {
             .extension()
             .map(|e| e.to_string_lossy().to_lowercase());
         let dir = parent_dir(output);
-        let temp = tempfile::Builder::new()
+        let temp = crate::output_temp_builder()
             .prefix(&format!(".{name}."))
             .suffix(&match &ext {
                 Some(e) => format!(".part.{e}"),

@@ -40,7 +40,7 @@ pub fn write_wav_atomic(audio: &Audio, path: &Path) -> Result<(), MediaError> {
             ))
         })?;
     let dir = crate::tools::parent_dir(path);
-    let tmp = tempfile::Builder::new()
+    let tmp = crate::output_temp_builder()
         .prefix(".oris-wav-")
         .suffix(".part")
         .tempfile_in(dir)

@@ -117,7 +117,10 @@ pub(crate) fn speech_track(
 ) -> Vec<Vec<f32>> {
     let n = groups.len();
     match mode {
-        Mode::Linear => times.iter().map(|&t| linear_at(segments, n, t)).collect(),
+        Mode::Linear => {
+            let keys: Vec<(f64, &[f32])> = segments.iter().flat_map(|s| s.keys()).collect();
+            times.iter().map(|&t| linear_at(&keys, n, t)).collect()
+        }
         Mode::Coarticulated => {
             let mut out: Vec<Vec<f32>> = times
                 .iter()
@@ -130,28 +133,20 @@ pub(crate) fn speech_track(
     }
 }
 
-fn linear_at(segments: &[Segment], n: usize, t: f64) -> Vec<f32> {
-    // keys: (time, posture)
-    let keys = segments.iter().flat_map(|s| s.keys());
-    let mut prev: Option<(f64, &[f32])> = None;
-    for (kt, kv) in keys {
-        if kt >= t {
-            return match prev {
-                None => kv.to_vec(),
-                Some((pt, pv)) => {
-                    let a = if kt > pt {
-                        ((t - pt) / (kt - pt)) as f32
-                    } else {
-                        1.0
-                    };
-                    (0..n).map(|c| pv[c] + (kv[c] - pv[c]) * a).collect()
-                }
+fn linear_at(keys: &[(f64, &[f32])], n: usize, t: f64) -> Vec<f32> {
+    let i = keys.partition_point(|k| k.0 < t);
+    match (i.checked_sub(1).map(|j| keys[j]), keys.get(i).copied()) {
+        (None, None) => vec![0.0; n],
+        (None, Some(k)) | (Some(k), None) => k.1.to_vec(),
+        (Some((pt, pv)), Some((kt, kv))) => {
+            let a = if kt > pt {
+                ((t - pt) / (kt - pt)) as f32
+            } else {
+                1.0
             };
+            (0..n).map(|c| pv[c] + (kv[c] - pv[c]) * a).collect()
         }
-        prev = Some((kt, kv));
     }
-    prev.map(|(_, v)| v.to_vec())
-        .unwrap_or_else(|| vec![0.0; n])
 }
 
 /// Segments whose dominance can matter at `t` (within 1.5 s).

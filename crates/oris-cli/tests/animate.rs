@@ -1,0 +1,335 @@
+//! `oris animate` / `oris demo` end to end: video duration and audio start (ffprobe), the
+//! fallback without ffmpeg, curves, determinism and input errors.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn shared(name: &str) -> PathBuf {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data/speech")
+        .join(name);
+    assert!(
+        p.exists(),
+        "{} is missing: the shared data must be beside the checkout",
+        p.display()
+    );
+    p
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("oris-animate-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn oris(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_oris"));
+    c.args(args);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("run oris")
+}
+
+fn err(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn have_ffmpeg() -> bool {
+    let ok = Command::new("ffprobe")
+        .arg("-version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !ok && std::env::var_os("ORIS_REQUIRE_FFMPEG").is_some() {
+        panic!("ffprobe not found and ORIS_REQUIRE_FFMPEG is set (apt-get install ffmpeg)");
+    }
+    if !ok {
+        eprintln!("SKIPPED: ffmpeg/ffprobe not installed");
+    }
+    ok
+}
+
+fn probe(path: &Path) -> serde_json::Value {
+    let o = Command::new("ffprobe")
+        .args([
+            "-v",
+            "error",
+            "-show_streams",
+            "-show_format",
+            "-of",
+            "json",
+        ])
+        .arg(path)
+        .output()
+        .unwrap();
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+fn num(v: &serde_json::Value) -> f64 {
+    v.as_str().and_then(|s| s.parse().ok()).unwrap_or(f64::NAN)
+}
+
+#[test]
+fn video_lasts_as_long_as_the_audio_and_starts_with_it() {
+    if !have_ffmpeg() {
+        return;
+    }
+    let out = tmp("bobby.mp4");
+    let (tg, wav) = (shared("bobby_phones.TextGrid"), shared("bobby.wav"));
+    for fps in ["30", "25"] {
+        let o = oris(
+            &[
+                "animate",
+                "--transcript",
+                tg.to_str().unwrap(),
+                "--audio",
+                wav.to_str().unwrap(),
+                "--emotion",
+                "happiness:0.6",
+                "--fps",
+                fps,
+                "--size",
+                "160x96",
+                "-q",
+                "-o",
+                out.to_str().unwrap(),
+            ],
+            &[],
+        );
+        assert!(o.status.success(), "{}", err(&o));
+        let p = probe(&out);
+        let streams = p["streams"].as_array().unwrap();
+        let video = streams.iter().find(|s| s["codec_type"] == "video").unwrap();
+        let audio = streams.iter().find(|s| s["codec_type"] == "audio").unwrap();
+        assert_eq!(video["codec_name"], "h264");
+        assert_eq!(audio["codec_name"], "aac");
+        let fps: f64 = fps.parse().unwrap();
+        let (vd, ad) = (num(&video["duration"]), num(&audio["duration"]));
+        assert!(
+            (vd - ad).abs() <= 1.0 / fps + 1e-6,
+            "video {vd} s vs audio {ad} s at {fps} fps"
+        );
+        assert!((ad - 1.19).abs() < 0.01, "audio {ad}");
+        assert!(num(&audio["start_time"]).abs() < 1e-3 && num(&video["start_time"]).abs() < 1e-3);
+        let meta = std::fs::metadata(&out).unwrap();
+        assert!(meta.len() > 1000);
+    }
+}
+
+#[test]
+fn without_ffmpeg_it_says_so_and_writes_frames_and_audio() {
+    let out = tmp("nofmpeg.mp4");
+    let (tg, wav) = (shared("mary.TextGrid"), shared("mary.wav"));
+    let o = oris(
+        &[
+            "animate",
+            "-t",
+            tg.to_str().unwrap(),
+            "-a",
+            wav.to_str().unwrap(),
+            "--size",
+            "64x48",
+            "--fps",
+            "24",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        &[("ORIS_FFMPEG", "/nonexistent/ffmpeg")],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(
+        err(&o).contains("ffmpeg was not found") && err(&o).contains("apt-get install ffmpeg"),
+        "{}",
+        err(&o)
+    );
+    let dir = tmp("nofmpeg_frames");
+    let pngs = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "png")
+        })
+        .count();
+    assert_eq!(pngs, (1.87f64 * 24.0).round() as usize);
+    assert!(dir.join("audio.wav").exists());
+    assert!(!out.exists());
+}
+
+#[test]
+fn curves_are_reproducible_and_count_the_frames() {
+    let tg = shared("librivox-0870.phone.json");
+    let (a, b) = (tmp("a.csv"), tmp("b.csv"));
+    for out in [&a, &b] {
+        let o = oris(
+            &[
+                "animate",
+                "-t",
+                tg.to_str().unwrap(),
+                "--seed",
+                "7",
+                "--fps",
+                "25",
+                "-q",
+                "--curves",
+                out.to_str().unwrap(),
+            ],
+            &[],
+        );
+        assert!(o.status.success(), "{}", err(&o));
+    }
+    let text = std::fs::read_to_string(&a).unwrap();
+    assert_eq!(text, std::fs::read_to_string(&b).unwrap());
+    let header = text.lines().next().unwrap();
+    assert!(
+        header.starts_with("time,")
+            && header.contains(",jaw,")
+            && header.contains("orbicularis_oris")
+    );
+    let rows = text.lines().count() - 1;
+    let end: f64 = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((end - (rows - 1) as f64 / 25.0).abs() < 1e-5);
+    let c = tmp("c.csv");
+    assert!(oris(
+        &[
+            "animate",
+            "-t",
+            tg.to_str().unwrap(),
+            "--seed",
+            "8",
+            "--fps",
+            "25",
+            "-q",
+            "--curves",
+            c.to_str().unwrap()
+        ],
+        &[]
+    )
+    .status
+    .success());
+    assert_ne!(
+        text,
+        std::fs::read_to_string(&c).unwrap(),
+        "another seed, other blinks"
+    );
+    // JSON holds the same frames
+    let j = tmp("a.json");
+    assert!(oris(
+        &[
+            "animate",
+            "-t",
+            tg.to_str().unwrap(),
+            "--seed",
+            "7",
+            "--fps",
+            "25",
+            "-q",
+            "--curves",
+            j.to_str().unwrap()
+        ],
+        &[]
+    )
+    .status
+    .success());
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&j).unwrap()).unwrap();
+    assert_eq!(v["frames"].as_array().unwrap().len(), rows);
+}
+
+#[test]
+fn demo_needs_no_input_files() {
+    let (svg, csv) = (tmp("demo.svg"), tmp("demo.csv"));
+    let o = oris(
+        &[
+            "demo",
+            "-q",
+            "--plot",
+            svg.to_str().unwrap(),
+            "--curves",
+            csv.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let s = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        s.starts_with("<svg")
+            && s.contains(">ay<")
+            && s.contains(">ow<")
+            && s.contains("inner-lip opening")
+    );
+    // 3.052 s at 30 fps
+    assert_eq!(
+        std::fs::read_to_string(&csv).unwrap().lines().count() - 1,
+        92
+    );
+}
+
+#[test]
+fn bad_transcripts_are_named() {
+    let bad = tmp("bad.TextGrid");
+    std::fs::write(
+        &bad,
+        "File type = \"ooTextFile\"\nObject class = \"TextGrid\"\n\nxmin = 0\nxmax = oops\n",
+    )
+    .unwrap();
+    let o = oris(
+        &[
+            "animate",
+            "-t",
+            bad.to_str().unwrap(),
+            "-q",
+            "--curves",
+            tmp("x.csv").to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        err(&o).contains(&format!("{}:", bad.display())),
+        "{}",
+        err(&o)
+    );
+    let lab = tmp("bad.json");
+    std::fs::write(&lab, r#"{"alphabet": "arpabet", "phones": [{"start": 0, "end": 0.1, "phone": "AA1"}, {"start": 0.1, "end": 0.2, "phone": "QQX"}]}"#).unwrap();
+    let o = oris(
+        &[
+            "animate",
+            "-t",
+            lab.to_str().unwrap(),
+            "-q",
+            "--curves",
+            tmp("y.csv").to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        err(&o).contains("QQX") && err(&o).contains("bad.json"),
+        "{}",
+        err(&o)
+    );
+    assert!(!tmp("y.csv").exists());
+    let o = oris(
+        &[
+            "animate",
+            "-t",
+            lab.to_str().unwrap(),
+            "--mode",
+            "smooth",
+            "-q",
+        ],
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err(&o).contains("linear, coarticulated or dynamic"));
+}
