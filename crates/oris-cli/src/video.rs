@@ -87,24 +87,51 @@ pub fn write(
         b
     });
     let mut split = Split::default();
-    let mut positions = Vec::new();
-    for pose in &anim.poses {
-        let t0 = Instant::now();
-        field.evaluate_into(rig, pose, &mut positions);
-        let t1 = Instant::now();
-        let img = render(&face.mesh, &positions, camera, ropts);
-        let t2 = Instant::now();
-        match &mut sink {
-            Sink::Video(e) => e.push_frame(img.as_raw())?,
-            Sink::Frames(f) => f.push_frame(img.as_raw())?,
+    // Frames are rendered by one worker per core (frame i by worker i % n) while this thread
+    // hands them to the encoder in order; each frame depends only on its pose, so the output
+    // is the same whatever the scheduling.
+    let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).clamp(1, 8);
+    let frames = anim.poses.len();
+    let mut result: Result<()> = Ok(());
+    std::thread::scope(|scope| {
+        let mut receivers = Vec::new();
+        for k in 0..workers {
+            let (tx, rx) = std::sync::mpsc::sync_channel::<(image::RgbImage, f64, f64)>(2);
+            receivers.push(rx);
+            scope.spawn(move || {
+                let mut positions = Vec::new();
+                for i in (k..frames).step_by(workers) {
+                    let t0 = Instant::now();
+                    field.evaluate_into(rig, &anim.poses[i], &mut positions);
+                    let t1 = Instant::now();
+                    let img = render(&face.mesh, &positions, camera, ropts);
+                    if tx.send((img, (t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64())).is_err() {
+                        return; // the writer stopped on an error
+                    }
+                }
+            });
         }
-        split.deform += (t1 - t0).as_secs_f64();
-        split.render += (t2 - t1).as_secs_f64();
-        split.encode += t2.elapsed().as_secs_f64();
-        if let Some(b) = &bar {
-            b.inc(1);
+        for i in 0..frames {
+            let Ok((img, d, r)) = receivers[i % workers].recv() else { break };
+            split.deform += d;
+            split.render += r;
+            let t = Instant::now();
+            let pushed = match &mut sink {
+                Sink::Video(e) => e.push_frame(img.as_raw()),
+                Sink::Frames(f) => f.push_frame(img.as_raw()),
+            };
+            split.encode += t.elapsed().as_secs_f64();
+            if let Err(e) = pushed {
+                result = Err(e.into());
+                break;
+            }
+            if let Some(b) = &bar {
+                b.inc(1);
+            }
         }
-    }
+        drop(receivers);
+    });
+    result?;
     let t = Instant::now();
     let done = match sink {
         Sink::Video(e) => e.finish()?.output,
@@ -120,7 +147,7 @@ pub fn write(
     }
     if !quiet {
         eprintln!(
-            "oris: wrote {} ({} frames; deform {:.2} s, render {:.2} s, encode {:.2} s)",
+            "oris: wrote {} ({} frames; deform {:.2} s and render {:.2} s summed over {workers} threads, encoding waited {:.2} s)",
             done.display(),
             anim.poses.len(),
             split.deform,
