@@ -15,15 +15,32 @@ fn inputs(dir: &std::path::Path) -> (std::path::PathBuf, std::path::PathBuf) {
     while t < 10.0 {
         let p = codes[(k * 7) % codes.len()];
         let d = (p.duration.inherent_43.max(40) as f64 / 1000.0).min(10.0 - t);
-        phones.push(format!("{{\"start\": {t:.4}, \"end\": {:.4}, \"phone\": \"{}\"}}", t + d, p.code));
+        phones.push(format!(
+            "{{\"start\": {t:.4}, \"end\": {:.4}, \"phone\": \"{}\"}}",
+            t + d,
+            p.code
+        ));
         t += d;
         k += 1;
     }
     let transcript = dir.join("ten.json");
-    std::fs::write(&transcript, format!("{{\"alphabet\": \"dectalk\", \"phones\": [{}]}}", phones.join(", "))).unwrap();
+    std::fs::write(
+        &transcript,
+        format!(
+            "{{\"alphabet\": \"dectalk\", \"phones\": [{}]}}",
+            phones.join(", ")
+        ),
+    )
+    .unwrap();
     let rate = 16000u32;
-    let samples: Vec<f32> = (0..rate * 10).map(|i| 0.1 * (i as f32 * 0.05).sin()).collect();
-    let audio = oris_media::Audio { sample_rate: rate, channels: 1, samples };
+    let samples: Vec<f32> = (0..rate * 10)
+        .map(|i| 0.1 * (i as f32 * 0.05).sin())
+        .collect();
+    let audio = oris_media::Audio {
+        sample_rate: rate,
+        channels: 1,
+        samples,
+    };
     let wav = dir.join("ten.wav");
     oris_media::write_wav_atomic(&audio, &wav).unwrap();
     (transcript, wav)
@@ -31,7 +48,9 @@ fn inputs(dir: &std::path::Path) -> (std::path::PathBuf, std::path::PathBuf) {
 
 fn bench(c: &mut Criterion) {
     if oris_media::find_ffmpeg().is_none() {
-        eprintln!("pipeline benchmark: ffmpeg not found (apt-get install ffmpeg); nothing measured");
+        eprintln!(
+            "pipeline benchmark: ffmpeg not found (apt-get install ffmpeg); nothing measured"
+        );
         return;
     }
     let dir = tempfile::tempdir().unwrap();
@@ -39,7 +58,20 @@ fn bench(c: &mut Criterion) {
     let out = dir.path().join("ten.mp4");
     let run = |quiet: bool| {
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_oris"));
-        cmd.args(["animate", "-t"]).arg(&transcript).arg("-a").arg(&wav).args(["--emotion", "happiness:0.5", "--size", "1280x720", "--fps", "30", "-o"]).arg(&out);
+        cmd.args(["animate", "-t"])
+            .arg(&transcript)
+            .arg("-a")
+            .arg(&wav)
+            .args([
+                "--emotion",
+                "happiness:0.5",
+                "--size",
+                "1280x720",
+                "--fps",
+                "30",
+                "-o",
+            ])
+            .arg(&out);
         if quiet {
             cmd.arg("-q");
         }

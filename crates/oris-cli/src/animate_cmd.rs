@@ -49,12 +49,20 @@ pub struct CommonArgs {
     /// The phone alphabet of the transcription (default: detected).
     #[arg(long)]
     pub alphabet: Option<String>,
-    /// An emotion track, NAME[:WEIGHT][@START-END] (repeatable; seconds; ramps of 0.25 s).
-    #[arg(long = "emotion", short = 'e', value_name = "NAME[:W][@S-E]")]
+    /// An emotion track, NAME[:WEIGHT][@START-END[/ONSET[/OFFSET]]] (repeatable, may overlap;
+    /// seconds; ramps default to 0.25 s; without @ the whole utterance).
+    #[arg(
+        long = "emotion",
+        short = 'e',
+        value_name = "NAME[:W][@S-E[/ON[/OFF]]]"
+    )]
     pub emotions: Vec<String>,
-    /// Action units held throughout, e.g. "1+2:0.5" (repeatable).
-    #[arg(long = "au", value_name = "AUS")]
+    /// An action-unit track, e.g. "1+2:0.5" or "12:0.6@1-2/0.2" (repeatable).
+    #[arg(long = "au", value_name = "AUS[@S-E[/ON[/OFF]]]")]
     pub aus: Vec<String>,
+    /// Emotion tracks from a TOML file of [[track]] tables (emotion or aus, weight, start, end, onset, offset).
+    #[arg(long = "emotion-tracks", value_name = "FILE")]
+    pub emotion_tracks: Option<PathBuf>,
     /// linear, coarticulated (default) or dynamic.
     #[arg(long, default_value = "coarticulated")]
     pub mode: String,
@@ -100,9 +108,53 @@ pub struct CommonArgs {
     pub face: FaceArgs,
 }
 
-/// Parse an emotion track NAME[:W][@S-E].
-fn emotion_track(spec: &str, lib: &PostureLibrary, duration: f64) -> Result<EmotionTrack> {
-    let (head, span) = match spec.split_once('@') {
+/// Parse a track's time span "S-E[/ONSET[/OFFSET]]" (seconds); None: the whole utterance.
+fn span(spec: &str, text: Option<&str>) -> Result<(f64, f64, f64, f64)> {
+    let Some(text) = text else {
+        return Ok((0.0, f64::INFINITY, 0.0, 0.0));
+    };
+    let bad = |what: &str| {
+        input_error(format!(
+            "'{spec}': {what} (expected @START-END[/ONSET[/OFFSET]] in seconds)"
+        ))
+    };
+    let mut parts = text.split('/');
+    let (a, b) = parts
+        .next()
+        .unwrap_or("")
+        .split_once('-')
+        .ok_or_else(|| bad("no START-END"))?;
+    let num = |v: &str, what: &str| {
+        v.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite() && *x >= 0.0)
+            .ok_or_else(|| bad(&format!("bad {what} '{v}'")))
+    };
+    let (a, b) = (num(a, "start")?, num(b, "end")?);
+    if b <= a {
+        return Err(bad("END must be after START"));
+    }
+    let default_ramp = 0.25f64.min((b - a) / 3.0);
+    let onset = parts
+        .next()
+        .map(|v| num(v, "onset"))
+        .transpose()?
+        .unwrap_or(default_ramp);
+    let offset = parts
+        .next()
+        .map(|v| num(v, "offset"))
+        .transpose()?
+        .unwrap_or(onset);
+    if onset + offset > b - a + 1e-9 {
+        return Err(bad("onset + offset is longer than the track"));
+    }
+    Ok((a, b, onset, offset))
+}
+
+/// An emotion track NAME[:WEIGHT][@S-E[/ON[/OFF]]].
+fn emotion_track(spec: &str, lib: &PostureLibrary) -> Result<EmotionTrack> {
+    let (head, when) = match spec.split_once('@') {
         Some((h, s)) => (h, Some(s)),
         None => (spec, None),
     };
@@ -123,30 +175,7 @@ fn emotion_track(spec: &str, lib: &PostureLibrary, duration: f64) -> Result<Emot
         .expressions
         .emotion(name, 1.0)
         .map_err(|e| input_error(format!("--emotion '{spec}': {e}")))?;
-    let (start, end, onset, offset) = match span {
-        None => (0.0, f64::INFINITY, 0.0, 0.0),
-        Some(s) => {
-            let (a, b) = s.split_once('-').ok_or_else(|| {
-                input_error(format!(
-                    "--emotion '{spec}': expected @START-END in seconds"
-                ))
-            })?;
-            let (a, b): (f64, f64) = (
-                a.parse()
-                    .map_err(|_| input_error(format!("--emotion '{spec}': bad start '{a}'")))?,
-                b.parse()
-                    .map_err(|_| input_error(format!("--emotion '{spec}': bad end '{b}'")))?,
-            );
-            if !(a >= 0.0 && b > a) {
-                return Err(input_error(format!(
-                    "--emotion '{spec}': need 0 <= START < END"
-                )));
-            }
-            let ramp = (0.25f64).min((b - a) / 3.0);
-            (a, b, ramp, ramp)
-        }
-    };
-    let _ = duration;
+    let (start, end, onset, offset) = span(spec, when)?;
     Ok(EmotionTrack {
         posture,
         weight,
@@ -155,6 +184,113 @@ fn emotion_track(spec: &str, lib: &PostureLibrary, duration: f64) -> Result<Emot
         onset,
         offset,
     })
+}
+
+/// An action-unit track AUS[@S-E[/ON[/OFF]]], e.g. "1+2:0.6@0.5-1.5".
+fn au_track(spec: &str, lib: &PostureLibrary) -> Result<EmotionTrack> {
+    let (aus, when) = match spec.split_once('@') {
+        Some((h, s)) => (h, Some(s)),
+        None => (spec, None),
+    };
+    let posture: Posture = lib
+        .expressions
+        .parse_aus(aus)
+        .map_err(|e| input_error(format!("--au '{spec}': {e}")))?;
+    let (start, end, onset, offset) = span(spec, when)?;
+    Ok(EmotionTrack {
+        posture,
+        weight: 1.0,
+        start,
+        end,
+        onset,
+        offset,
+    })
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TrackSpec {
+    #[serde(default)]
+    emotion: Option<String>,
+    #[serde(default)]
+    aus: Option<String>,
+    #[serde(default = "one")]
+    weight: f32,
+    #[serde(default)]
+    start: f64,
+    #[serde(default)]
+    end: Option<f64>,
+    #[serde(default)]
+    onset: f64,
+    #[serde(default)]
+    offset: f64,
+}
+
+fn one() -> f32 {
+    1.0
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TrackFile {
+    track: Vec<TrackSpec>,
+}
+
+/// Emotion tracks from a TOML file of `[[track]]` tables (emotion or aus, weight, start, end,
+/// onset, offset; seconds).
+fn track_file(path: &Path, lib: &PostureLibrary) -> Result<Vec<EmotionTrack>> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| input_error(format!("{}: cannot read: {e}", path.display())))?;
+    let name = path.display().to_string();
+    let f: TrackFile = toml::from_str(&text).map_err(|e| {
+        input_error(format!(
+            "{name}: {}",
+            oris_core::rig::toml_message(&text, &e)
+        ))
+    })?;
+    f.track
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let what = format!("{name}: track {}", i + 1);
+            let mut posture = Posture::default();
+            if let Some(e) = &t.emotion {
+                posture.add_posture(
+                    &lib.expressions
+                        .emotion(e, 1.0)
+                        .map_err(|r| input_error(format!("{what}: {r}")))?,
+                );
+            }
+            if let Some(a) = &t.aus {
+                posture.add_posture(
+                    &lib.expressions
+                        .parse_aus(a)
+                        .map_err(|r| input_error(format!("{what}: {r}")))?,
+                );
+            }
+            let end = t.end.unwrap_or(f64::INFINITY);
+            if t.emotion.is_none() && t.aus.is_none() {
+                return Err(input_error(format!("{what}: give `emotion` or `aus`")));
+            }
+            if !(0.0..=1.0).contains(&t.weight)
+                || !(t.start >= 0.0 && end > t.start)
+                || t.onset < 0.0
+                || t.offset < 0.0
+            {
+                return Err(input_error(format!(
+                    "{what}: need weight 0..1, 0 <= start < end, onset and offset >= 0"
+                )));
+            }
+            Ok(EmotionTrack {
+                posture,
+                weight: t.weight,
+                start: t.start,
+                end,
+                onset: t.onset,
+                offset: t.offset,
+            })
+        })
+        .collect()
 }
 
 fn labels_of(
@@ -254,21 +390,13 @@ fn run(bytes: &[u8], name: &str, c: CommonArgs, default_output: &str) -> Result<
     let mut tracks: Vec<EmotionTrack> = c
         .emotions
         .iter()
-        .map(|s| emotion_track(s, &lib, duration))
+        .map(|s| emotion_track(s, &lib))
         .collect::<Result<_>>()?;
     for au in &c.aus {
-        let posture: Posture = lib
-            .expressions
-            .parse_aus(au)
-            .map_err(|e| input_error(format!("--au '{au}': {e}")))?;
-        tracks.push(EmotionTrack {
-            posture,
-            weight: 1.0,
-            start: 0.0,
-            end: f64::INFINITY,
-            onset: 0.0,
-            offset: 0.0,
-        });
+        tracks.push(au_track(au, &lib)?);
+    }
+    if let Some(p) = &c.emotion_tracks {
+        tracks.extend(track_file(p, &lib)?);
     }
     let co = Coarticulation::embedded();
     let tl = Library {

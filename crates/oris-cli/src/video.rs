@@ -90,7 +90,9 @@ pub fn write(
     // Frames are rendered by one worker per core (frame i by worker i % n) while this thread
     // hands them to the encoder in order; each frame depends only on its pose, so the output
     // is the same whatever the scheduling.
-    let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).clamp(1, 8);
+    let workers = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .clamp(1, 8);
     let frames = anim.poses.len();
     let mut result: Result<()> = Ok(());
     std::thread::scope(|scope| {
@@ -105,14 +107,19 @@ pub fn write(
                     field.evaluate_into(rig, &anim.poses[i], &mut positions);
                     let t1 = Instant::now();
                     let img = render(&face.mesh, &positions, camera, ropts);
-                    if tx.send((img, (t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64())).is_err() {
+                    if tx
+                        .send((img, (t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64()))
+                        .is_err()
+                    {
                         return; // the writer stopped on an error
                     }
                 }
             });
         }
         for i in 0..frames {
-            let Ok((img, d, r)) = receivers[i % workers].recv() else { break };
+            let Ok((img, d, r)) = receivers[i % workers].recv() else {
+                break;
+            };
             split.deform += d;
             split.render += r;
             let t = Instant::now();

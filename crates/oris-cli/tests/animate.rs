@@ -333,3 +333,106 @@ fn bad_transcripts_are_named() {
     assert_eq!(o.status.code(), Some(2));
     assert!(err(&o).contains("linear, coarticulated or dynamic"));
 }
+
+/// Column `name` of a curves CSV at the row nearest `t`.
+fn curve_at(csv: &str, name: &str, t: f64) -> f32 {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = header
+        .iter()
+        .position(|h| *h == name)
+        .unwrap_or_else(|| panic!("no column {name}"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let row = rows
+        .iter()
+        .min_by(|a, b| (a[0] - t).abs().total_cmp(&(b[0] - t).abs()))
+        .unwrap();
+    row[col] as f32
+}
+
+#[test]
+fn emotion_tracks_ramp_in_and_out_and_overlap() {
+    let tg = shared("librivox-0870.phone.json");
+    let out = tmp("tracks.csv");
+    let o = oris(
+        &[
+            "animate",
+            "-t",
+            tg.to_str().unwrap(),
+            "-q",
+            "--no-blinks",
+            "--no-saccades",
+            "-e",
+            "happiness:0.8@1-3/0.5/0.5",
+            "-e",
+            "surprise:0.5@2.5-4",
+            "--au",
+            "4:1@5-6/0.1",
+            "--curves",
+            out.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let csv = std::fs::read_to_string(&out).unwrap();
+    let zyg = |t| curve_at(&csv, "zygomatic_major_left", t);
+    assert!(
+        zyg(0.5) < 0.3,
+        "before the track only speech drives it: {}",
+        zyg(0.5)
+    );
+    assert!(
+        zyg(2.0) > zyg(0.5) + 0.5,
+        "full weight in the middle: {} vs {}",
+        zyg(2.0),
+        zyg(0.5)
+    );
+    assert!(zyg(1.25) > zyg(0.5) && zyg(1.25) < zyg(2.0), "ramping in");
+    let brow = |t| curve_at(&csv, "frontalis_inner_left", t);
+    assert!(
+        brow(3.2) > 0.3 && brow(2.0) < 0.05,
+        "surprise from 2.5 s: {} / {}",
+        brow(3.2),
+        brow(2.0)
+    );
+    let corr = |t| curve_at(&csv, "corrugator_supercilii_left", t);
+    assert!(corr(5.5) > 0.9 && corr(4.5) < 0.05);
+    // the same tracks from a file
+    let file = tmp("tracks.toml");
+    std::fs::write(&file, "[[track]]\nemotion = \"happiness\"\nweight = 0.8\nstart = 1\nend = 3\nonset = 0.5\noffset = 0.5\n\n[[track]]\nemotion = \"surprise\"\nweight = 0.5\nstart = 2.5\nend = 4\nonset = 0.25\noffset = 0.25\n\n[[track]]\naus = \"4:1\"\nstart = 5\nend = 6\nonset = 0.1\noffset = 0.1\n").unwrap();
+    let out2 = tmp("tracks2.csv");
+    let o = oris(
+        &[
+            "animate",
+            "-t",
+            tg.to_str().unwrap(),
+            "-q",
+            "--no-blinks",
+            "--no-saccades",
+            "--emotion-tracks",
+            file.to_str().unwrap(),
+            "--curves",
+            out2.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    assert_eq!(csv, std::fs::read_to_string(&out2).unwrap());
+    let o = oris(
+        &[
+            "animate",
+            "-t",
+            tg.to_str().unwrap(),
+            "-q",
+            "-e",
+            "happiness@3-1",
+            "--curves",
+            out2.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err(&o).contains("END must be after START"), "{}", err(&o));
+}
