@@ -5,6 +5,7 @@
 
 mod animate_cmd;
 mod curves;
+mod evaluate;
 mod face_args;
 mod measure_cmd;
 mod muscles;
@@ -34,6 +35,8 @@ enum Command {
     Animate(animate_cmd::AnimateArgs),
     /// The paper's example, "one five zero zero six", happy, from an embedded transcription.
     Demo(animate_cmd::DemoArgs),
+    /// The perceptual evaluation of the paper (Table 2 classes): stimuli, scoring, model observer.
+    Evaluate(evaluate::EvaluateArgs),
     /// Render one posed face to a PNG.
     Pose(pose_cmd::PoseArgs),
     /// Render a labelled contact sheet (`muscles`: one tile per muscle at full contraction).
@@ -67,6 +70,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Animate(a) => animate_cmd::run_animate(a),
         Command::Demo(a) => animate_cmd::run_demo(a),
+        Command::Evaluate(a) => evaluate::run(a),
         Command::Pose(a) => pose_cmd::run(a),
         Command::Sheet(a) => sheet::run(a),
         Command::Muscles(a) => muscles::run(a),

@@ -164,3 +164,104 @@ fn muscle_sheet_has_a_tile_per_muscle_and_neutral() {
     let o = oris(&["sheet", "everything", "-o", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn perceptual_evaluation_stimuli_scoring_and_model_observer() {
+    let dir = tmp("stimuli");
+    let o = oris(&[
+        "evaluate",
+        "stimuli",
+        "-o",
+        dir.to_str().unwrap(),
+        "--repeats",
+        "1",
+        "--size",
+        "64x48",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let key = std::fs::read_to_string(dir.join("key.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = key
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 8);
+    let mut classes: Vec<&str> = rows.iter().map(|r| r[1]).collect();
+    classes.sort();
+    assert_eq!(classes, ["a", "b", "c", "d", "e", "f", "g", "h"]);
+    // answers: every stimulus right except the class-h one, answered as f
+    let mut responses = String::from("subject,stimulus,answer\n");
+    for r in &rows {
+        responses += &format!("S1,{},{}\n", r[0], if r[1] == "h" { "f" } else { r[1] });
+    }
+    let resp = dir.join("filled.csv");
+    std::fs::write(&resp, responses).unwrap();
+    let stem = dir.join("cm");
+    let o = oris(&[
+        "evaluate",
+        "score",
+        "--key",
+        dir.join("key.csv").to_str().unwrap(),
+        "--responses",
+        resp.to_str().unwrap(),
+        "-o",
+        stem.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let cm = std::fs::read_to_string(dir.join("cm.csv")).unwrap();
+    assert!(
+        cm.lines()
+            .any(|l| l == "a,100.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0"),
+        "{cm}"
+    );
+    assert!(
+        cm.lines()
+            .any(|l| l == "h,0.0,0.0,0.0,0.0,0.0,100.0,0.0,0.0"),
+        "{cm}"
+    );
+    assert!(std::fs::read_to_string(dir.join("cm.svg"))
+        .unwrap()
+        .contains("<circle"));
+    let bad = dir.join("bad.csv");
+    std::fs::write(
+        &bad,
+        format!("subject,stimulus,answer\nS1,{},z\n", rows[0][0]),
+    )
+    .unwrap();
+    let o = oris(&[
+        "evaluate",
+        "score",
+        "--key",
+        dir.join("key.csv").to_str().unwrap(),
+        "--responses",
+        bad.to_str().unwrap(),
+        "-o",
+        stem.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("bad.csv:2") && stderr(&o).contains("'z'"),
+        "{}",
+        stderr(&o)
+    );
+    // the model observer recognises the classes well above chance (1/8) and repeats itself
+    let m = dir.join("model");
+    let run = || {
+        let o = oris(&[
+            "evaluate",
+            "model",
+            "--trials",
+            "60",
+            "-o",
+            m.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::read_to_string(dir.join("model.csv")).unwrap()
+    };
+    let first = run();
+    assert_eq!(first, run());
+    for (i, line) in first.lines().skip(1).enumerate() {
+        let diag: f64 = line.split(',').nth(i + 1).unwrap().parse().unwrap();
+        assert!(diag > 50.0, "class row {line}");
+    }
+}
