@@ -3,7 +3,8 @@
 //! Text is the public-domain 8x8 bitmap font of `font8x8`, drawn at 2x
 //! (16 px per character) in dark grey on a light background. Labels are
 //! expected to be ASCII; anything the font lacks is drawn as '?'. A label too
-//! wide for its cell is cut and ends in "..".
+//! wide for its cell wraps onto a second line after a '_', '-' or space (muscle
+//! names are long); what still does not fit is cut and ends in "..".
 
 use font8x8::{UnicodeFonts, BASIC_FONTS};
 use image::{Rgb, RgbImage};
@@ -26,7 +27,9 @@ pub fn contact_sheet(tiles: &[(RgbImage, String)], columns: u32, title: Option<&
     let rows = (tiles.len() as u32).div_ceil(columns);
     let cell_w = tiles.iter().map(|t| t.0.width()).max().unwrap_or(0);
     let tile_h = tiles.iter().map(|t| t.0.height()).max().unwrap_or(0);
-    let cell_h = tile_h + LABEL_GAP + GLYPH;
+    let max_chars = (cell_w / GLYPH) as usize;
+    let two_lines = tiles.iter().any(|t| t.1.chars().count() > max_chars);
+    let cell_h = tile_h + LABEL_GAP + GLYPH * if two_lines { 2 } else { 1 };
     let title = title.filter(|t| !t.is_empty());
     let title_h = if title.is_some() { GLYPH + MARGIN } else { 0 };
     let grid_w = if tiles.is_empty() {
@@ -54,12 +57,43 @@ pub fn contact_sheet(tiles: &[(RgbImage, String)], columns: u32, title: Option<&
         let ox = cx + (cell_w - img.width()) / 2;
         let oy = cy + (tile_h - img.height()) / 2;
         image::imageops::replace(&mut sheet, img, ox as i64, oy as i64);
-        let text = fit_label(label, cell_w);
-        let tw = text.chars().count() as u32 * GLYPH;
-        let tx = cx + cell_w.saturating_sub(tw) / 2;
-        draw_text(&mut sheet, &text, tx, cy + tile_h + LABEL_GAP, cell_w);
+        for (k, text) in wrap_label(label, cell_w).iter().enumerate() {
+            let tw = text.chars().count() as u32 * GLYPH;
+            let tx = cx + cell_w.saturating_sub(tw) / 2;
+            draw_text(
+                &mut sheet,
+                text,
+                tx,
+                cy + tile_h + LABEL_GAP + k as u32 * GLYPH,
+                cell_w,
+            );
+        }
     }
     sheet
+}
+
+/// The label on one line, or on two broken after a separator, each cut to `width`.
+fn wrap_label(label: &str, width: u32) -> Vec<String> {
+    let max = (width / GLYPH) as usize;
+    let chars: Vec<char> = label.chars().collect();
+    if chars.len() <= max || max < 3 {
+        return vec![fit_label(label, width)];
+    }
+    // break after the last separator that leaves the first line within the width
+    let cut = (1..=max.min(chars.len() - 1))
+        .rev()
+        .find(|&i| matches!(chars[i - 1], '_' | '-' | ' '));
+    match cut {
+        Some(i) => {
+            let first: String = chars[..i].iter().collect();
+            let rest: String = chars[i..].iter().collect();
+            vec![
+                first.trim_end().to_string(),
+                fit_label(rest.trim_start(), width),
+            ]
+        }
+        None => vec![fit_label(label, width)],
+    }
 }
 
 /// The label, cut to `width` pixels with a ".." ending when too long.
@@ -111,6 +145,24 @@ pub fn draw_text(img: &mut RgbImage, text: &str, x: u32, y: u32, max_w: u32) {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn long_labels_wrap_after_a_separator() {
+        // 10 characters fit in 160 px at 16 px a glyph
+        assert_eq!(
+            super::wrap_label("zygomatic_major_left", 160),
+            vec!["zygomatic_", "major_left"]
+        );
+        assert_eq!(super::wrap_label("jaw", 160), vec!["jaw"]);
+        assert_eq!(
+            super::wrap_label("levator_labii_superioris", 160),
+            vec!["levator_", "labii_su.."]
+        );
+        assert_eq!(
+            super::wrap_label("abcdefghijklmnop", 160),
+            vec!["abcdefgh.."]
+        );
+    }
+
     use super::*;
 
     fn tile(w: u32, h: u32, c: u8) -> RgbImage {
