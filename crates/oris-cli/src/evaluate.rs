@@ -96,6 +96,23 @@ fn table2() -> Table2 {
     toml::from_str(TABLE2).expect("embedded Table 2")
 }
 
+/// Neutral, eyes still, coarticulated: the test's animation options.
+fn test_options(duration: f64, seed: u64) -> AnimationOptions {
+    let eyes = EyeOptions {
+        blinks: false,
+        saccades: false,
+        ..EyeOptions::default()
+    };
+    AnimationOptions {
+        fps: 30.0,
+        duration,
+        mode: Mode::Coarticulated,
+        blend: BlendMode::SpeechAware,
+        eyes,
+        seed,
+    }
+}
+
 /// Silence, the phoneme for 300 ms, silence.
 fn utterance(code: &str) -> (Vec<Phone>, f64) {
     let p = |s: f64, e: f64, c: &str| Phone {
@@ -175,19 +192,7 @@ fn stimuli(
     for (n, class) in order.iter().enumerate() {
         let c = &t2.class[class];
         let (phones, d) = utterance(&c.stimulus);
-        let eyes = EyeOptions {
-            blinks: false,
-            saccades: false,
-            ..EyeOptions::default()
-        };
-        let opts = AnimationOptions {
-            fps: 30.0,
-            duration: d,
-            mode: Mode::Coarticulated,
-            blend: BlendMode::SpeechAware,
-            eyes,
-            seed,
-        };
+        let opts = test_options(d, seed);
         let anim = animate(&rig, &tl, &phones, &[], &opts).map_err(input_error)?;
         let name = format!("stimulus_{:02}.mp4", n + 1);
         crate::video::write(
@@ -291,24 +296,12 @@ fn model(
     let field = PoseField::new(&face, &rig);
     let t2 = table2();
     let classes: Vec<String> = t2.class.keys().cloned().collect();
-    let eyes = EyeOptions {
-        blinks: false,
-        saccades: false,
-        ..EyeOptions::default()
-    };
     // features of every class member at the centre of its utterance
     let mut members: Vec<(usize, Vec<f64>)> = Vec::new();
     for (ci, c) in t2.class.values().enumerate() {
         for code in &c.phonemes {
             let (phones, d) = utterance(code);
-            let opts = AnimationOptions {
-                fps: 30.0,
-                duration: d,
-                mode: Mode::Coarticulated,
-                blend: BlendMode::SpeechAware,
-                eyes,
-                seed,
-            };
+            let opts = test_options(d, seed);
             let pose = animate_at(&rig, &tl, &phones, &[], &opts, vec![0.65])
                 .map_err(input_error)?
                 .poses
