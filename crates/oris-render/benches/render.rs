@@ -1,24 +1,66 @@
-//! Rendering the canonical face: `cargo bench -p oris-render --bench render`.
-//! Needs the shared data (`$ORIS_SHARED`, else `shared/` beside the checkout).
+//! Rendering benchmarks: `cargo bench -p oris-render --bench render`.
+//!
+//! * `render_prepared_front`: the prepared face (`Face::canonical()`: ~17k vertices, ~34k
+//!   triangles with teeth, tongue and eyeballs) in a speaking pose, front preset, as a video
+//!   frame is drawn.
+//! * `render_canonical_front`: the raw MediaPipe mesh from the shared data (`$ORIS_SHARED`,
+//!   else `shared/` beside the checkout); skipped when that is missing.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use oris_core::mesh::TriMesh;
+use oris_core::{Face, Pose, PoseField, Rig};
 use oris_render::{render, Camera, RenderOptions, View};
 use std::path::PathBuf;
 use std::time::Duration;
 
-fn canonical_face() -> TriMesh {
+fn canonical_face() -> Option<TriMesh> {
     let root = std::env::var_os("ORIS_SHARED")
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
     let path = root.join("data/mediapipe/canonical_face_model.obj");
-    let text = std::fs::read_to_string(&path)
-        .unwrap_or_else(|e| panic!("{}: {e}; set ORIS_SHARED", path.display()));
-    TriMesh::from_obj(&text, "canonical").expect("canonical face parses")
+    let text = std::fs::read_to_string(&path).ok()?;
+    Some(TriMesh::from_obj(&text, "canonical").expect("canonical face parses"))
 }
 
-fn bench(c: &mut Criterion) {
-    let face = canonical_face();
+/// The prepared face with the jaw a little open and a slight smile (teeth and tongue show).
+fn speaking_face() -> (Face, Vec<glam::Vec3>) {
+    let face = Face::canonical();
+    let rig = Rig::default_for(&face);
+    let mut pose = Pose::neutral(&rig);
+    pose.set(&rig, "jaw", 0.45).expect("jaw control");
+    pose.set(&rig, "zygomatic_major_left", 0.3)
+        .expect("smile control");
+    let positions = PoseField::new(&face, &rig).evaluate(&rig, &pose);
+    (face, positions)
+}
+
+fn prepared(c: &mut Criterion) {
+    let (face, positions) = speaking_face();
+    let mut group = c.benchmark_group("render_prepared_front");
+    group
+        .sample_size(20)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(4));
+    for (w, h, ss) in [(1280u32, 720u32, 3u32), (1280, 720, 2), (512, 512, 3)] {
+        let opts = RenderOptions {
+            supersample: ss,
+            ..RenderOptions::new(w, h)
+        };
+        let cam = Camera::preset(View::Front, face.skin_bounds, opts.aspect());
+        group.bench_with_input(
+            BenchmarkId::new(format!("{w}x{h}"), format!("ss{ss}")),
+            &opts,
+            |b, opts| b.iter(|| render(&face.mesh, &positions, &cam, opts)),
+        );
+    }
+    group.finish();
+}
+
+fn canonical(c: &mut Criterion) {
+    let Some(face) = canonical_face() else {
+        eprintln!("render_canonical_front skipped: no shared data (set ORIS_SHARED)");
+        return;
+    };
     let mut group = c.benchmark_group("render_canonical_front");
     group
         .sample_size(20)
@@ -41,5 +83,5 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+criterion_group!(benches, prepared, canonical);
 criterion_main!(benches);

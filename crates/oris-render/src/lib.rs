@@ -17,6 +17,7 @@
 //! Conventions: the face looks down +z toward the viewer, y is up, x is to the
 //! viewer's right. Lights are attached to the camera (see [`shade`]).
 
+mod adaptive;
 pub mod camera;
 pub mod png;
 mod raster;
@@ -24,6 +25,7 @@ mod resolve;
 pub mod shade;
 pub mod sheet;
 
+pub use adaptive::Renderer;
 pub use camera::{Camera, ParseViewError, View};
 pub use png::{write_png_atomic, WritePngError};
 pub use shade::{Look, Palette};
@@ -83,13 +85,89 @@ impl RenderOptions {
 /// frames reuse one topology; `mesh.materials` gives each triangle's look
 /// (missing entries are skin). Triangles are clipped against the camera's near
 /// plane ([`Camera::NEAR_CM`]); those reaching absurdly far off-screen after
-/// clipping are dropped. See the `resolve` module notes for how samples are
-/// shaded and filtered.
+/// clipping are dropped.
+///
+/// Anti-aliasing is edge-adaptive (see [`Renderer`]): one visibility sample per
+/// pixel, and `supersample x supersample` coverage samples in the pixels where
+/// the visible surface is discontinuous (silhouettes, material and lip edges,
+/// parts overlapping). [`render_supersampled`] takes every sample everywhere and
+/// is the reference this is tested against. Uses a per-thread [`Renderer`], so
+/// repeated calls do not allocate working buffers again.
 ///
 /// # Panics
 /// If `positions.len() != mesh.positions.len()` or a triangle index is out
 /// of range.
 pub fn render(
+    mesh: &TriMesh,
+    positions: &[Vec3],
+    camera: &Camera,
+    opts: &RenderOptions,
+) -> RgbImage {
+    thread_local! {
+        static RENDERER: std::cell::RefCell<Renderer> = std::cell::RefCell::new(Renderer::new());
+    }
+    RENDERER.with(|r| match r.try_borrow_mut() {
+        Ok(mut r) => r.render(mesh, positions, camera, opts),
+        Err(_) => Renderer::new().render(mesh, positions, camera, opts),
+    })
+}
+
+/// Render many frames of one mesh (one position set each) on all cores, one
+/// [`Renderer`] per thread; frame `i` of the result is exactly
+/// `render(mesh, frames[i], camera, opts)`, whatever the number of threads.
+pub fn render_frames<P: AsRef<[Vec3]> + Sync>(
+    mesh: &TriMesh,
+    frames: &[P],
+    camera: &Camera,
+    opts: &RenderOptions,
+) -> Vec<RgbImage> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    render_frames_on(mesh, frames, camera, opts, threads)
+}
+
+/// [`render_frames`] on at most `threads` threads (at least one).
+pub fn render_frames_on<P: AsRef<[Vec3]> + Sync>(
+    mesh: &TriMesh,
+    frames: &[P],
+    camera: &Camera,
+    opts: &RenderOptions,
+    threads: usize,
+) -> Vec<RgbImage> {
+    let threads = threads.clamp(1, frames.len().max(1));
+    let mut out: Vec<Option<RgbImage>> = vec![None; frames.len()];
+    if threads == 1 {
+        let mut r = Renderer::new();
+        for (o, f) in out.iter_mut().zip(frames) {
+            *o = Some(r.render(mesh, f.as_ref(), camera, opts));
+        }
+    } else {
+        // Frames are dealt round-robin, so neighbouring frames are drawn at the same time.
+        let mut lanes: Vec<Vec<(usize, &mut Option<RgbImage>)>> =
+            (0..threads).map(|_| Vec::new()).collect();
+        for (i, o) in out.iter_mut().enumerate() {
+            lanes[i % threads].push((i, o));
+        }
+        std::thread::scope(|scope| {
+            for lane in lanes {
+                scope.spawn(move || {
+                    let mut r = Renderer::new();
+                    for (i, o) in lane {
+                        *o = Some(r.render(mesh, frames[i].as_ref(), camera, opts));
+                    }
+                });
+            }
+        });
+    }
+    out.into_iter()
+        .map(|o| o.expect("every frame rendered"))
+        .collect()
+}
+
+/// Full supersampling: coverage and depth at every one of the `supersample^2`
+/// samples of every pixel, each visible triangle shaded once per pixel at the
+/// centroid of its samples there (the renderer before [`Renderer`]). The
+/// reference [`render`] is tested against, several times slower.
+pub fn render_supersampled(
     mesh: &TriMesh,
     positions: &[Vec3],
     camera: &Camera,

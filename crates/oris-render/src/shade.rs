@@ -216,6 +216,21 @@ impl Encoder {
         let i = (l.clamp(0.0, 1.0) * ENCODE_STEPS as f32 + 0.5) as usize;
         self.table[i.min(ENCODE_STEPS)]
     }
+
+    /// The table index [`Encoder::encode`] uses for `l` (at most `ENCODE_STEPS`),
+    /// branch-free so loops over it vectorise; NaN gives 0.
+    #[inline(always)]
+    #[allow(clippy::manual_clamp)] // clamp keeps NaN; max-then-min maps it to 0
+    pub fn index(l: f32) -> u32 {
+        let v = l.max(0.0).min(1.0) * ENCODE_STEPS as f32 + 0.5;
+        // SAFETY: `max` turns NaN into 0, so v is finite and in [0.5, 4096.5].
+        unsafe { v.to_int_unchecked::<i32>() as u32 }
+    }
+
+    /// `ENCODE_STEPS + 1` entries: `table()[Encoder::index(l)] == encode(l)`.
+    pub fn table(&self) -> &[u8] {
+        &self.table
+    }
 }
 
 #[cfg(test)]

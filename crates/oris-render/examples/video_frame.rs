@@ -1,0 +1,72 @@
+//! Time and write one frame of the prepared face (teeth, tongue, eyes) as a video would
+//! draw it: `cargo run --release -p oris-render --example video_frame -- OUT.png [W H SS REPEAT]`.
+//! The pose opens the jaw and smiles a little so the teeth and tongue show.
+
+use oris_core::{Face, Pose, PoseField, Rig};
+use oris_render::{render_supersampled, write_png_atomic, Camera, RenderOptions, Renderer, View};
+use std::time::Instant;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().collect();
+    let out = args.get(1).map_or("frame.png", |s| s.as_str());
+    let num = |i: usize, d: u32| args.get(i).map_or(Ok(d), |s| s.parse());
+    let (w, h, ss, repeat) = (num(2, 1280)?, num(3, 720)?, num(4, 3)?, num(5, 10)?.max(1));
+    let face = Face::canonical();
+    let rig = Rig::default_for(&face);
+    let mut pose = Pose::neutral(&rig);
+    if std::env::var_os("NEUTRAL").is_none() {
+        pose.set(&rig, "jaw", 0.45)?;
+        pose.set(&rig, "zygomatic_major_left", 0.3)?;
+    }
+    let positions = PoseField::new(&face, &rig).evaluate(&rig, &pose);
+    let opts = RenderOptions {
+        supersample: ss,
+        ..RenderOptions::new(w, h)
+    };
+    let cam = Camera::preset(View::Front, face.skin_bounds, opts.aspect());
+    let mut times = Vec::new();
+    let mut img = None;
+    let mut renderer = Renderer::new();
+    for _ in 0..repeat {
+        let t = Instant::now();
+        img = Some(renderer.render(&face.mesh, &positions, &cam, &opts));
+        times.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    times.sort_by(f64::total_cmp);
+    println!(
+        "{w}x{h} ss{ss}: {} vertices, {} triangles; median {:.2} ms, best {:.2} ms",
+        positions.len(),
+        face.mesh.triangles.len(),
+        times[times.len() / 2],
+        times[0]
+    );
+    println!("{} edge pixels", renderer.edge_pixels());
+    for (name, ms) in renderer.last_stage_ms() {
+        print!("{name} {ms:.2}, ");
+    }
+    println!("(ms, last frame)");
+    let img = img.expect("repeat >= 1");
+    write_png_atomic(&img, out)?;
+    if std::env::var_os("COMPARE").is_some() {
+        let t = Instant::now();
+        let reference = render_supersampled(&face.mesh, &positions, &cam, &opts);
+        println!(
+            "reference (full supersampling): {:.2} ms",
+            t.elapsed().as_secs_f64() * 1e3
+        );
+        let (mut max, mut sum, mut n, mut differ) = (0u8, 0u64, 0u64, 0u64);
+        for (p, q) in img.pixels().zip(reference.pixels()) {
+            let d = (0..3).map(|k| p.0[k].abs_diff(q.0[k])).max().unwrap();
+            max = max.max(d);
+            sum += (0..3).map(|k| p.0[k].abs_diff(q.0[k]) as u64).sum::<u64>();
+            n += 3;
+            differ += (d > 2) as u64;
+        }
+        println!(
+            "vs reference: max {max}, mean {:.4} levels, {differ} pixels differ by more than 2",
+            sum as f64 / n as f64
+        );
+        write_png_atomic(&reference, format!("{out}.reference.png"))?;
+    }
+    Ok(())
+}

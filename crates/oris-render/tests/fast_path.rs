@@ -1,0 +1,149 @@
+//! The edge-adaptive renderer (`render`, `Renderer`, `render_frames`) against full
+//! supersampling (`render_supersampled`) on the prepared face, and its determinism.
+
+use glam::Vec3;
+use image::RgbImage;
+use oris_core::{Face, Pose, PoseField, Rig};
+use oris_render::{
+    render, render_frames_on, render_supersampled, Camera, RenderOptions, Renderer, View,
+};
+
+struct Setup {
+    face: Face,
+    rig: Rig,
+    field: PoseField,
+}
+
+fn setup() -> Setup {
+    let face = Face::canonical();
+    let rig = Rig::default_for(&face);
+    let field = PoseField::new(&face, &rig);
+    Setup { face, rig, field }
+}
+
+fn posed(s: &Setup, controls: &[(&str, f32)]) -> Vec<Vec3> {
+    let mut pose = Pose::neutral(&s.rig);
+    for &(name, v) in controls {
+        pose.set(&s.rig, name, v).expect("control exists");
+    }
+    s.field.evaluate(&s.rig, &pose)
+}
+
+/// Per channel: the largest difference, the mean over all pixels, and the mean over the
+/// pixels where anti-aliasing matters (the reference differs from one sample per pixel
+/// by more than 2 levels), with their count.
+fn compare(fast: &RgbImage, reference: &RgbImage, aliased: &RgbImage) -> (u8, f64, f64, usize) {
+    let (mut max, mut sum, mut edge_sum, mut edges) = (0u8, 0u64, 0u64, 0usize);
+    for ((p, q), a) in fast.pixels().zip(reference.pixels()).zip(aliased.pixels()) {
+        let d: u64 = (0..3).map(|k| p.0[k].abs_diff(q.0[k]) as u64).sum();
+        max = max.max((0..3).map(|k| p.0[k].abs_diff(q.0[k])).max().unwrap());
+        sum += d;
+        if (0..3).any(|k| q.0[k].abs_diff(a.0[k]) > 2) {
+            edge_sum += d;
+            edges += 1;
+        }
+    }
+    let n = fast.width() as f64 * fast.height() as f64 * 3.0;
+    (
+        max,
+        sum as f64 / n,
+        edge_sum as f64 / (3.0 * edges.max(1) as f64),
+        edges,
+    )
+}
+
+/// Bounds: one stray level on average over the pixels that anti-aliasing changes, and no
+/// pixel 40 levels off. The differences come from features thinner than a pixel that no
+/// pixel centre sees (full supersampling shows them faintly, the fast path not at all)
+/// and from shading each triangle at the centroid of its samples within a pixel.
+#[test]
+fn edge_adaptive_matches_full_supersampling_on_the_prepared_face() {
+    let s = setup();
+    let poses: [(&str, &[(&str, f32)]); 4] = [
+        ("neutral", &[]),
+        ("speaking", &[("jaw", 0.45), ("zygomatic_major_left", 0.3)]),
+        ("wide open", &[("jaw", 1.0)]),
+        ("lips parting", &[("jaw", 0.06)]),
+    ];
+    for (name, controls) in poses {
+        let positions = posed(&s, controls);
+        for (view, w, h) in [
+            (View::Front, 640, 360),
+            (View::ThreeQuarter, 320, 320),
+            (View::Profile, 320, 320),
+        ] {
+            let opts = RenderOptions::new(w, h);
+            let cam = Camera::preset(view, s.face.skin_bounds, opts.aspect());
+            let fast = render(&s.face.mesh, &positions, &cam, &opts);
+            let reference = render_supersampled(&s.face.mesh, &positions, &cam, &opts);
+            let aliased = render_supersampled(
+                &s.face.mesh,
+                &positions,
+                &cam,
+                &RenderOptions {
+                    supersample: 1,
+                    ..opts.clone()
+                },
+            );
+            let (max, mean, edge_mean, edges) = compare(&fast, &reference, &aliased);
+            eprintln!(
+                "{name} {view} {w}x{h}: max {max}, mean {mean:.4}, edge mean {edge_mean:.3} \
+                 over {edges} edge pixels"
+            );
+            assert!(edges > 100, "{name} {view}: the face has edges ({edges})");
+            assert!(
+                max < 40 && mean < 0.05 && edge_mean < 1.0,
+                "{name} {view}: max {max}, mean {mean}, edge mean {edge_mean}"
+            );
+        }
+    }
+}
+
+#[test]
+fn renderer_reuse_threads_and_sizes_give_identical_bytes() {
+    let s = setup();
+    let frames: Vec<Vec<Vec3>> = [0.0, 0.3, 0.7, 1.0, 0.15]
+        .iter()
+        .map(|&j| posed(&s, &[("jaw", j), ("risorius_left", 0.5 * j)]))
+        .collect();
+    let opts = RenderOptions::new(240, 136);
+    let cam = Camera::preset(View::ThreeQuarter, s.face.skin_bounds, opts.aspect());
+    let fresh: Vec<RgbImage> = frames
+        .iter()
+        .map(|f| Renderer::new().render(&s.face.mesh, f, &cam, &opts))
+        .collect();
+    // One renderer, reused, with a different size in between.
+    let mut r = Renderer::new();
+    for (f, want) in frames.iter().zip(&fresh) {
+        let other = RenderOptions::new(97, 203);
+        let _ = r.render(&s.face.mesh, f, &cam, &other);
+        assert_eq!(
+            r.render(&s.face.mesh, f, &cam, &opts).as_raw(),
+            want.as_raw()
+        );
+        let mut buf = vec![7u8; 240 * 136 * 3];
+        r.render_into(&s.face.mesh, f, &cam, &opts, &mut buf);
+        assert_eq!(&buf, want.as_raw());
+    }
+    for threads in [1, 2, 3] {
+        let par = render_frames_on(&s.face.mesh, &frames, &cam, &opts, threads);
+        assert_eq!(par.len(), frames.len());
+        for (p, want) in par.iter().zip(&fresh) {
+            assert_eq!(p.as_raw(), want.as_raw(), "{threads} threads");
+        }
+    }
+    assert_eq!(
+        render(&s.face.mesh, &frames[2], &cam, &opts).as_raw(),
+        fresh[2].as_raw()
+    );
+}
+
+#[test]
+#[should_panic(expected = "width * height * 3")]
+fn render_into_checks_the_buffer_size() {
+    let s = setup();
+    let opts = RenderOptions::new(16, 16);
+    let cam = Camera::preset(View::Front, s.face.skin_bounds, 1.0);
+    let mut buf = vec![0u8; 16 * 16];
+    Renderer::new().render_into(&s.face.mesh, &s.face.mesh.positions, &cam, &opts, &mut buf);
+}
