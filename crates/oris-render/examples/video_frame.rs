@@ -3,7 +3,9 @@
 //! The pose opens the jaw and smiles a little so the teeth and tongue show.
 
 use oris_core::{Face, Pose, PoseField, Rig};
-use oris_render::{render_supersampled, write_png_atomic, Camera, RenderOptions, Renderer, View};
+use oris_render::{
+    render_frames_on, render_supersampled, write_png_atomic, Camera, RenderOptions, Renderer, View,
+};
 use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -45,6 +47,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         print!("{name} {ms:.2}, ");
     }
     println!("(ms, last frame)");
+    if let Some(threads) = std::env::var_os("THREADS") {
+        let threads: usize = threads.to_str().unwrap_or("2").parse()?;
+        let frames = vec![positions.clone(); 2 * repeat as usize];
+        let _ = render_frames_on(&face.mesh, &frames[..threads], &cam, &opts, threads);
+        let t = Instant::now();
+        let imgs = render_frames_on(&face.mesh, &frames, &cam, &opts, threads);
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        println!(
+            "{} frames on {threads} threads: {:.2} ms a frame ({:.2} ms per frame per thread)",
+            imgs.len(),
+            ms / imgs.len() as f64,
+            ms * threads as f64 / imgs.len() as f64
+        );
+    }
     let img = img.expect("repeat >= 1");
     write_png_atomic(&img, out)?;
     if std::env::var_os("COMPARE").is_some() {

@@ -70,11 +70,12 @@ struct PVert {
     ok: bool,
 }
 
-/// Coverage data of a set-up triangle (vertices oriented so the signed area is positive).
+/// Coverage data of a set-up triangle (vertices oriented so the signed area is positive;
+/// the guard band keeps the fixed-point coordinates below 2^29).
 #[derive(Clone, Copy)]
 struct RTri {
-    fx: [i64; 3],
-    fy: [i64; 3],
+    fx: [i32; 3],
+    fy: [i32; 3],
     /// Inclusive pixel-centre bounds `[x_lo, x_hi, y_lo, y_hi]` (may be empty: lo > hi).
     cb: [i32; 4],
     /// Inclusive bounds of the pixels the triangle's box touches, clipped to the image.
@@ -85,6 +86,107 @@ struct RTri {
     zmax: f32,
     x0: f32,
     y0: f32,
+}
+
+/// Which faces of a closed part cannot be seen this frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Cull {
+    None,
+    /// Outward-wound part: its back faces.
+    Back,
+    /// Inward-wound part: its front faces.
+    Front,
+}
+
+/// The connected parts of a mesh (triangles linked by shared vertices) that are closed
+/// and consistently wound: every directed edge `a -> b` of the part appears exactly once,
+/// and so does `b -> a`. Seen from outside, such a surface hides the faces turned away
+/// from the viewer behind the ones turned toward it (a ray from outside enters through a
+/// face turned toward it first), so they need not be drawn: the teeth, gums, tongue and
+/// eyeballs of the prepared face, about a quarter of its triangles each frame. A pure
+/// function of the triangle list, cached by comparing the whole list.
+#[derive(Default)]
+struct Parts {
+    triangles: Vec<[u32; 3]>,
+    vertices: usize,
+    /// Per triangle and per vertex: the closed part's index (`< closed.len()`), or
+    /// `u32::MAX` for open parts and unused vertices.
+    tri_part: Vec<u32>,
+    vertex_part: Vec<u32>,
+    /// One entry per closed part.
+    closed: Vec<()>,
+}
+
+impl Parts {
+    fn of(triangles: &[[u32; 3]], vertices: usize) -> Parts {
+        // Union-find over vertices.
+        let mut parent: Vec<u32> = (0..vertices as u32).collect();
+        fn root(parent: &mut [u32], mut x: u32) -> u32 {
+            while parent[x as usize] != x {
+                let up = parent[parent[x as usize] as usize];
+                parent[x as usize] = up;
+                x = up;
+            }
+            x
+        }
+        for t in triangles {
+            let a = root(&mut parent, t[0]);
+            for &v in &t[1..] {
+                let b = root(&mut parent, v);
+                if a != b {
+                    parent[b as usize] = a;
+                }
+            }
+        }
+        let roots: Vec<u32> = (0..vertices as u32).map(|v| root(&mut parent, v)).collect();
+        // Directed edges, sorted: closed and consistent iff each appears once and its
+        // reverse once.
+        let mut edges: Vec<u64> = triangles
+            .iter()
+            .flat_map(|t| (0..3).map(move |k| (t[k] as u64) << 32 | t[(k + 1) % 3] as u64))
+            .collect();
+        edges.sort_unstable();
+        let count = |e: u64| {
+            let lo = edges.partition_point(|&x| x < e);
+            edges[lo..].iter().take_while(|&&x| x == e).count()
+        };
+        let mut open = vec![false; vertices];
+        for t in triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let fine = a != b
+                    && count((a as u64) << 32 | b as u64) == 1
+                    && count((b as u64) << 32 | a as u64) == 1;
+                if !fine {
+                    open[roots[a as usize] as usize] = true;
+                }
+            }
+        }
+        let mut index = vec![u32::MAX; vertices];
+        let mut closed = Vec::new();
+        let mut used = vec![false; vertices];
+        for t in triangles {
+            used[roots[t[0] as usize] as usize] = true;
+        }
+        for r in 0..vertices {
+            if used[r] && roots[r] as usize == r && !open[r] {
+                index[r] = closed.len() as u32;
+                closed.push(());
+            }
+        }
+        let vertex_part = roots.iter().map(|&r| index[r as usize]).collect();
+        let tri_part = triangles
+            .iter()
+            .map(|t| index[roots[t[0] as usize] as usize])
+            .collect();
+        Parts {
+            triangles: triangles.to_vec(),
+            vertices,
+            tri_part,
+            vertex_part,
+            closed,
+        }
+    }
 }
 
 /// Shading data: the perspective-weighted normal `n0 + nx (x - x0) + ny (y - y0)`
@@ -436,6 +538,11 @@ pub struct Renderer {
     groups: Vec<(u32, u32, f32, f32)>,
     bg_row: Vec<u8>,
     focal_px: f32,
+    /// The mesh's closed parts (recomputed when the triangle list changes).
+    parts: Parts,
+    part_volume: Vec<f32>,
+    part_max_z: Vec<f32>,
+    part_cull: Vec<Cull>,
     flagged: usize,
     stage: [f64; 7],
 }
@@ -510,6 +617,9 @@ impl Renderer {
             return;
         }
         let s = opts.supersample.clamp(1, MAX_SUPERSAMPLE);
+        if self.parts.triangles != mesh.triangles || self.parts.vertices != positions.len() {
+            self.parts = Parts::of(&mesh.triangles, positions.len());
+        }
         self.stage = [0.0; 7];
         let mut clock = std::time::Instant::now();
         let mut lap = |st: &mut [f64; 7], k: usize| {
@@ -604,14 +714,46 @@ impl Renderer {
                 ..PVert::default()
             }
         }));
-        // Vertex normals: area-weighted face normals, in camera space directly.
-        for t in triangles {
-            let [a, b, c] = t.map(|i| self.verts[i as usize].p);
+        // Vertex normals: area-weighted face normals, in camera space directly; and six
+        // times the signed volume of each closed part (a . ((b - a) x (c - a)) summed).
+        let parts = &self.parts;
+        let closed = parts.closed.len();
+        self.part_volume.clear();
+        self.part_volume.resize(closed, 0.0);
+        for (t, tri) in triangles.iter().enumerate() {
+            let [a, b, c] = tri.map(|i| self.verts[i as usize].p);
             let fnorm = (b - a).cross(c - a);
-            for &i in t {
+            for &i in tri {
                 self.verts[i as usize].n += fnorm;
             }
+            let part = parts.tri_part[t] as usize;
+            if part < closed {
+                self.part_volume[part] += a.dot(fnorm);
+            }
         }
+        // A closed part entirely in front of the near plane (so the eye is outside it)
+        // shows only the faces turned outward: the others are hidden behind them.
+        self.part_max_z.clear();
+        self.part_max_z.resize(closed, f32::NEG_INFINITY);
+        for (v, &part) in self.verts.iter().zip(&parts.vertex_part) {
+            if (part as usize) < closed {
+                let z = &mut self.part_max_z[part as usize];
+                *z = z.max(v.p.z);
+            }
+        }
+        self.part_cull.clear();
+        self.part_cull
+            .extend(
+                self.part_volume
+                    .iter()
+                    .zip(&self.part_max_z)
+                    .map(|(&vol, &z)| match () {
+                        _ if !(z <= near) => Cull::None,
+                        _ if vol > 0.0 => Cull::Back,
+                        _ if vol < 0.0 => Cull::Front,
+                        _ => Cull::None,
+                    }),
+            );
         for v in &mut self.verts {
             v.n = v.n.normalize_or_zero();
             if v.front {
@@ -633,12 +775,19 @@ impl Renderer {
         self.rtris.clear();
         self.stris.clear();
         self.topo.clear();
+        let closed = self.parts.closed.len();
         for (t, tri) in mesh.triangles.iter().enumerate() {
             let v = tri.map(|i| self.verts[i as usize]);
             let mat = mesh.materials.get(t).copied().unwrap_or(Material::Skin) as u8;
             if v[0].front && v[1].front && v[2].front {
                 if v[0].ok && v[1].ok && v[2].ok {
-                    self.push_tri(v, *tri, mat, w, h);
+                    let part = self.parts.tri_part[t] as usize;
+                    let cull = if part < closed {
+                        self.part_cull[part]
+                    } else {
+                        Cull::None
+                    };
+                    self.push_tri(v, *tri, mat, w, h, cull);
                 }
                 continue;
             }
@@ -698,12 +847,13 @@ impl Renderer {
             q.ok = true;
         }
         for k in 1..n.saturating_sub(1) {
-            self.push_tri([poly[0], poly[k], poly[k + 1]], tri, mat, w, h);
+            self.push_tri([poly[0], poly[k], poly[k + 1]], tri, mat, w, h, Cull::None);
         }
     }
 
     #[inline]
-    fn push_tri(&mut self, mut v: [PVert; 3], src: [u32; 3], mat: u8, w: u32, h: u32) {
+    #[allow(clippy::too_many_arguments)]
+    fn push_tri(&mut self, mut v: [PVert; 3], src: [u32; 3], mat: u8, w: u32, h: u32, cull: Cull) {
         let area =
             (v[1].fx - v[0].fx) * (v[2].fy - v[0].fy) - (v[1].fy - v[0].fy) * (v[2].fx - v[0].fx);
         if area == 0 {
@@ -711,6 +861,9 @@ impl Renderer {
         }
         // Screen y points down: counter-clockwise as seen (the front) is a negative area.
         let back = area > 0;
+        if (back && cull == Cull::Back) || (!back && cull == Cull::Front) {
+            return;
+        }
         if !back {
             v.swap(1, 2);
         }
@@ -753,8 +906,8 @@ impl Renderer {
         let (e0, e1) = (wn[0] - wn[2], wn[1] - wn[2]);
         let look = if back { CAVITY } else { mat };
         self.rtris.push(RTri {
-            fx,
-            fy,
+            fx: fx.map(|v| v as i32),
+            fy: fy.map(|v| v as i32),
             cb,
             pb: pb.map(|b| b as i32),
             d,
@@ -833,7 +986,7 @@ impl Renderer {
             if y_lo > y_hi || x_lo > x_hi {
                 continue;
             }
-            let (fx, fy) = (t.fx, t.fy);
+            let (fx, fy) = (t.fx.map(i64::from), t.fy.map(i64::from));
             let mut ex = [0i64; 3];
             let mut ey = [0i64; 3];
             let mut row = [0i64; 3];
@@ -1089,7 +1242,7 @@ impl Renderer {
             }
             // Columns x_lo..=x_hi in chunks of at most 64, as bit windows of each flag row.
             let mut prepared = false;
-            let mut edges = None;
+            let (ex, ey, ax, ay, omax) = edge_setup(t, s);
             for py in y_lo..=y_hi {
                 let lr = (py as u32 - y0) as usize;
                 let fr = &flags[lr * words..][..words];
@@ -1103,7 +1256,6 @@ impl Renderer {
                     if bits == 0 {
                         continue;
                     }
-                    let (ex, ey, ax, ay, omax) = *edges.get_or_insert_with(|| edge_setup(t, s));
                     while bits != 0 {
                         let px = lo + bits.trailing_zeros() as usize;
                         bits &= bits - 1;
@@ -1325,10 +1477,11 @@ fn window(row: &[u64], lo: usize, hi: usize) -> u64 {
 #[allow(clippy::type_complexity)]
 fn edge_setup(t: &RTri, s: usize) -> ([i64; 3], [i64; 3], [i64; 3], [i64; 3], [i64; 3]) {
     let (ka, kb) = ([1usize, 2, 0], [2usize, 0, 1]);
-    let ex: [i64; 3] = std::array::from_fn(|k| t.fx[kb[k]] - t.fx[ka[k]]);
-    let ey: [i64; 3] = std::array::from_fn(|k| t.fy[kb[k]] - t.fy[ka[k]]);
-    let ax: [i64; 3] = std::array::from_fn(|k| t.fx[ka[k]]);
-    let ay: [i64; 3] = std::array::from_fn(|k| t.fy[ka[k]]);
+    let (fx, fy) = (t.fx.map(i64::from), t.fy.map(i64::from));
+    let ex: [i64; 3] = std::array::from_fn(|k| fx[kb[k]] - fx[ka[k]]);
+    let ey: [i64; 3] = std::array::from_fn(|k| fy[kb[k]] - fy[ka[k]]);
+    let ax: [i64; 3] = std::array::from_fn(|k| fx[ka[k]]);
+    let ay: [i64; 3] = std::array::from_fn(|k| fy[ka[k]]);
     let omax: [i64; 3] = std::array::from_fn(|k| {
         let jm = if ex[k] > 0 { s as i64 - 1 } else { 0 };
         let im = if ey[k] < 0 { s as i64 - 1 } else { 0 };
@@ -1346,7 +1499,10 @@ fn prepare_samples(t: &RTri, s: usize, offs: &[f32; 16], off: &mut [i64], doff: 
     let si = s as i64;
     for k in 0..3 {
         let (a, c) = ((k + 1) % 3, (k + 2) % 3);
-        let (ex, ey) = (t.fx[c] - t.fx[a], t.fy[c] - t.fy[a]);
+        let (ex, ey) = (
+            i64::from(t.fx[c]) - i64::from(t.fx[a]),
+            i64::from(t.fy[c]) - i64::from(t.fy[a]),
+        );
         let owns = ey > 0 || (ey == 0 && ex < 0);
         let bias = -((!owns) as i64);
         for j in 0..s {

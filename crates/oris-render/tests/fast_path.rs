@@ -147,3 +147,84 @@ fn render_into_checks_the_buffer_size() {
     let mut buf = vec![0u8; 16 * 16];
     Renderer::new().render_into(&s.face.mesh, &s.face.mesh.positions, &cam, &opts, &mut buf);
 }
+
+/// A cube of 12 triangles around the origin, wound outward (or inward).
+fn cube(outward: bool) -> oris_core::TriMesh {
+    let mut m = oris_core::TriMesh::default();
+    for i in 0..8 {
+        m.positions.push(Vec3::new(
+            if i & 1 == 0 { -1.0 } else { 1.0 },
+            if i & 2 == 0 { -1.0 } else { 1.0 },
+            if i & 4 == 0 { -1.0 } else { 1.0 },
+        ));
+    }
+    // Counter-clockwise seen from outside.
+    let quads = [
+        [0, 2, 3, 1], // -z
+        [4, 5, 7, 6], // +z
+        [0, 1, 5, 4], // -y
+        [2, 6, 7, 3], // +y
+        [0, 4, 6, 2], // -x
+        [1, 3, 7, 5], // +x
+    ];
+    for q in quads {
+        for t in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
+            m.triangles
+                .push(if outward { t } else { [t[0], t[2], t[1]] });
+            m.materials.push(oris_core::Material::Skin);
+        }
+    }
+    m
+}
+
+/// Closed parts skip the faces that cannot be seen: the picture is the reference's, for
+/// both windings, for a cube cut open (not closed, nothing skipped) and from inside.
+#[test]
+fn closed_parts_look_the_same_with_hidden_faces_skipped() {
+    let opts = RenderOptions::new(96, 96);
+    let outside = Camera {
+        eye: Vec3::new(2.5, 3.0, 6.0),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        fov_y_deg: 40.0,
+    };
+    let inside = Camera {
+        eye: Vec3::new(0.2, 0.1, 0.3),
+        target: Vec3::new(0.0, 0.0, -1.0),
+        up: Vec3::Y,
+        fov_y_deg: 60.0,
+    };
+    let mut open = cube(true);
+    open.triangles.truncate(10);
+    open.materials.truncate(10);
+    for (name, mesh, cam) in [
+        ("outward", cube(true), outside),
+        ("inward", cube(false), outside),
+        ("open", open, outside),
+        ("from inside", cube(true), inside),
+    ] {
+        let fast = render(&mesh, &mesh.positions, &cam, &opts);
+        let reference = render_supersampled(&mesh, &mesh.positions, &cam, &opts);
+        let diffs: Vec<u8> = fast
+            .pixels()
+            .zip(reference.pixels())
+            .flat_map(|(p, q)| (0..3).map(move |k| p.0[k].abs_diff(q.0[k])))
+            .collect();
+        let max = *diffs.iter().max().unwrap();
+        let mean = diffs.iter().map(|&d| d as f64).sum::<f64>() / diffs.len() as f64;
+        // Edge samples may flip where the two snap vertices to different grids (1/256
+        // of a pixel here, of a sample there; near-vertical edges amplify that along
+        // y): one sample in nine, at most 93 levels between black and white in linear
+        // light (63 seen, dark cavity against the light background).
+        assert!(max <= 93 && mean < 0.1, "{name}: max {max}, mean {mean}");
+        // The centre shows the right side: skin from outside an outward cube, the cavity
+        // look for the inward one (its visible faces are back faces).
+        let c = fast.get_pixel(48, 48).0;
+        let cavity = c[0] < 90 && c[1] < 60;
+        assert_eq!(
+            cavity,
+            name == "inward" || name == "from inside",
+            "{name}: {c:?}"
+        );
+    }
+}
