@@ -1,15 +1,24 @@
 //! Rendering benchmarks: `cargo bench -p oris-render --bench render`.
 //!
 //! * `render_prepared_front`: the prepared face (`Face::canonical()`: ~17k vertices, ~34k
-//!   triangles with teeth, tongue and eyeballs) in a speaking pose, front preset, as a video
-//!   frame is drawn.
+//!   triangles with teeth, tongue and eyeballs) in a speaking pose (jaw 0.45, a little
+//!   smile), front preset framed on the rest skin, as a video frame is drawn:
+//!   - `default`: [`render`] with `RenderOptions::new` (3 x 3 samples in edge pixels);
+//!   - `video`: a reused [`Renderer`] drawing into one buffer with `RenderOptions::video`
+//!     (2 x 2), as a video pipeline would;
+//!   - `two-frames-2-threads`: [`render_frames_on`] drawing two frames on two threads
+//!     (one call = two frames);
+//!   - `reference-ss3`: [`render_supersampled`], full 3 x 3 supersampling (the renderer
+//!     before the edge-adaptive one; kept as the test reference).
 //! * `render_canonical_front`: the raw MediaPipe mesh from the shared data (`$ORIS_SHARED`,
 //!   else `shared/` beside the checkout); skipped when that is missing.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use oris_core::mesh::TriMesh;
 use oris_core::{Face, Pose, PoseField, Rig};
-use oris_render::{render, Camera, RenderOptions, View};
+use oris_render::{
+    render, render_frames_on, render_supersampled, Camera, RenderOptions, Renderer, View,
+};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -36,22 +45,34 @@ fn speaking_face() -> (Face, Vec<glam::Vec3>) {
 
 fn prepared(c: &mut Criterion) {
     let (face, positions) = speaking_face();
+    let mesh = &face.mesh;
     let mut group = c.benchmark_group("render_prepared_front");
     group
         .sample_size(20)
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(4));
-    for (w, h, ss) in [(1280u32, 720u32, 3u32), (1280, 720, 2), (512, 512, 3)] {
-        let opts = RenderOptions {
-            supersample: ss,
-            ..RenderOptions::new(w, h)
-        };
+    for (w, h) in [(1280u32, 720u32), (512, 512)] {
+        let opts = RenderOptions::new(w, h);
         let cam = Camera::preset(View::Front, face.skin_bounds, opts.aspect());
-        group.bench_with_input(
-            BenchmarkId::new(format!("{w}x{h}"), format!("ss{ss}")),
-            &opts,
-            |b, opts| b.iter(|| render(&face.mesh, &positions, &cam, opts)),
-        );
+        let size = format!("{w}x{h}");
+        group.bench_function(BenchmarkId::new(&size, "default"), |b| {
+            b.iter(|| render(mesh, &positions, &cam, &opts))
+        });
+        let video = RenderOptions::video(w, h);
+        let mut renderer = Renderer::new();
+        let mut buf = vec![0u8; w as usize * h as usize * 3];
+        group.bench_function(BenchmarkId::new(&size, "video"), |b| {
+            b.iter(|| renderer.render_into(mesh, &positions, &cam, &video, &mut buf))
+        });
+        if w == 1280 {
+            let frames = [positions.clone(), positions.clone()];
+            group.bench_function(BenchmarkId::new(&size, "two-frames-2-threads"), |b| {
+                b.iter(|| render_frames_on(mesh, &frames, &cam, &opts, 2))
+            });
+            group.bench_function(BenchmarkId::new(&size, "reference-ss3"), |b| {
+                b.iter(|| render_supersampled(mesh, &positions, &cam, &opts))
+            });
+        }
     }
     group.finish();
 }

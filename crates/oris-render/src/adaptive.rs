@@ -532,7 +532,8 @@ pub struct Renderer {
     comp_w: Vec<f32>,
     comps: Vec<Composite>,
     slot_min: Vec<f32>,
-    grown: Vec<u64>,
+    across: Vec<u64>,
+    down: Vec<u64>,
     /// 8 x 8 tiles of the band holding a flagged pixel.
     tiles: Vec<u64>,
     groups: Vec<(u32, u32, f32, f32)>,
@@ -748,7 +749,7 @@ impl Renderer {
                     .iter()
                     .zip(&self.part_max_z)
                     .map(|(&vol, &z)| match () {
-                        _ if !(z <= near) => Cull::None,
+                        _ if z > near => Cull::None,
                         _ if vol > 0.0 => Cull::Back,
                         _ if vol < 0.0 => Cull::Front,
                         _ => Cull::None,
@@ -1061,27 +1062,30 @@ impl Renderer {
     }
 
     /// Flag the pixels of the band's rows that take part in a discontinuous neighbour
-    /// pair (across, down, both diagonals); returns how many, with sample slots assigned.
+    /// pair (across or down), or whose corner a discontinuity may cut (below); returns
+    /// how many, with sample slots assigned.
     #[inline(never)]
     fn flag_band(&mut self, band: &Band) -> usize {
         let (wu, words) = (band.w, self.words);
-        let (y0, y1, ry0) = (band.y0, band.y1, band.ry0);
+        let (y0, y1, ry0, ry1) = (band.y0, band.y1, band.ry0, band.ry1);
         let (x0, x1) = (band.x0, band.x1);
-        let flags = &mut self.flags[..words * (y1 - y0) as usize];
-        flags.fill(0);
+        let vrows = (ry1 - ry0) as usize;
+        // Pair bits, one row of words per visibility row: `across[r]` bit x: pixels x and
+        // x + 1 of row r differ; `down[r]` bit x: pixel x of rows r and r + 1 differ.
+        let across = &mut self.across;
+        let down = &mut self.down;
+        across.clear();
+        across.resize(words * vrows, 0);
+        down.clear();
+        down.resize(words * vrows, 0);
         let topo = &self.topo;
         let disc = |a: u32, b: u32| -> bool {
             a == NONE || b == NONE || !topo[a as usize].continuous(&topo[b as usize])
         };
-        let mut set = |r: u32, x: usize| {
-            if (y0..y1).contains(&r) {
-                flags[(r - y0) as usize * words + x / 64] |= 1u64 << (x % 64);
-            }
-        };
         let ids = &self.ids;
         let cand = &mut self.cand;
-        let row_of = |r: u32| &ids[(r - ry0) as usize * wu..][..wu];
-        for r in y0..y1 {
+        let row_of = |r: usize| &ids[r * wu..][..wu];
+        for r in 0..vrows {
             let row = row_of(r);
             // Gather the columns where the id changes without branching, then test those.
             let mut n = 0;
@@ -1089,59 +1093,65 @@ impl Renderer {
                 cand[n] = x as u32;
                 n += (row[x] != row[x + 1]) as usize;
             }
+            let bits = &mut across[r * words..][..words];
             for &x in &cand[..n] {
                 let x = x as usize;
                 if disc(row[x], row[x + 1]) {
-                    set(r, x);
-                    set(r, x + 1);
+                    bits[x / 64] |= 1u64 << (x % 64);
+                }
+            }
+            if r + 1 < vrows {
+                let dn = row_of(r + 1);
+                let mut n = 0;
+                for x in x0..x1 {
+                    cand[n] = x as u32;
+                    n += (row[x] != dn[x]) as usize;
+                }
+                let bits = &mut down[r * words..][..words];
+                for &x in &cand[..n] {
+                    let x = x as usize;
+                    if disc(row[x], dn[x]) {
+                        bits[x / 64] |= 1u64 << (x % 64);
+                    }
                 }
             }
         }
-        let r_lo = (y0 as i64 - 1).max(ry0 as i64) as u32;
-        let r_hi = y1.min(band.ry1 - 1);
-        for r in r_lo..r_hi {
-            let (up, dn) = (row_of(r), row_of(r + 1));
-            let mut n = 0;
-            for x in x0..x1 - 1 {
-                cand[n] = x as u32;
-                let changes = up[x] != dn[x];
-                n += changes as usize;
-            }
-            for &x in &cand[..n] {
-                let x = x as usize;
-                let a = up[x];
-                if a != dn[x] && disc(a, dn[x]) {
-                    set(r, x);
-                    set(r + 1, x);
-                }
-            }
-            // The last column's vertical pair.
-            let x = x1 - 1;
-            if up[x] != dn[x] && disc(up[x], dn[x]) {
-                set(r, x);
-                set(r + 1, x);
-            }
-        }
-        // A discontinuity that only cuts a pixel's corner separates its centre from the
-        // diagonal neighbour's but from no side neighbour's; the side neighbours then
-        // flag on both axes. Flag every pixel with a flagged neighbour across and one
-        // above or below (within the band).
+        // A pixel is flagged when a pair it belongs to differs, or when the diagonal
+        // neighbour differs from both side neighbours next to it (the discontinuity may
+        // cut this pixel's corner without separating its centre from any side
+        // neighbour's).
         let rows = (y1 - y0) as usize;
-        let grown = &mut self.grown;
-        grown.clear();
-        grown.extend_from_slice(flags);
-        for r in 0..rows {
+        let flags = &mut self.flags[..words * rows];
+        let get = |m: &[u64], r: usize, k: usize| m[r * words + k];
+        // Bit x of the result is bit x + 1 (`next`) or x - 1 (`prev`) of row r.
+        let next = |m: &[u64], r: usize, k: usize| {
+            (get(m, r, k) >> 1)
+                | if k + 1 < words {
+                    get(m, r, k + 1) << 63
+                } else {
+                    0
+                }
+        };
+        let prev = |m: &[u64], r: usize, k: usize| {
+            (get(m, r, k) << 1) | if k > 0 { get(m, r, k - 1) >> 63 } else { 0 }
+        };
+        for lr in 0..rows {
+            let r = (y0 - ry0) as usize + lr;
             for k in 0..words {
-                let f = |rr: usize, kk: usize| flags[rr * words + kk];
-                let here = f(r, k);
-                let right = (here >> 1) | if k + 1 < words { f(r, k + 1) << 63 } else { 0 };
-                let left = (here << 1) | if k > 0 { f(r, k - 1) >> 63 } else { 0 };
-                let up = if r > 0 { f(r - 1, k) } else { 0 };
-                let down = if r + 1 < rows { f(r + 1, k) } else { 0 };
-                grown[r * words + k] = here | ((right | left) & (up | down));
+                let mut f = get(across, r, k) | prev(across, r, k);
+                if r + 1 < vrows {
+                    f |= get(down, r, k);
+                    f |= (next(down, r, k) & get(across, r + 1, k))
+                        | (prev(down, r, k) & prev(across, r + 1, k));
+                }
+                if r > 0 {
+                    f |= get(down, r - 1, k);
+                    f |= (next(down, r - 1, k) & get(across, r - 1, k))
+                        | (prev(down, r - 1, k) & prev(across, r - 1, k));
+                }
+                flags[lr * words + k] = f;
             }
         }
-        flags.copy_from_slice(grown);
         let mut count = 0usize;
         for (r, fr) in flags.chunks_exact(words).enumerate() {
             let slots = &mut self.slot[r * wu..][..wu];
@@ -1229,14 +1239,25 @@ impl Renderer {
                 continue;
             }
             let (x_lo, x_hi) = (t.pb[0] as usize, t.pb[1] as usize);
-            let (ty_lo, ty_hi) = (
-                (y_lo as u32 - y0) as usize / 8,
-                (y_hi as u32 - y0) as usize / 8,
-            );
-            let mut any = 0u64;
-            for ty in ty_lo..=ty_hi {
-                any |= bits_in(&tiles[ty * tile_words..][..tile_words], x_lo / 8, x_hi / 8);
-            }
+            // Small boxes (most): read their flag bits directly; larger ones ask the tiles.
+            let any = if x_hi - x_lo < 64 && y_hi - y_lo < 8 {
+                let mut any = 0u64;
+                for py in y_lo..=y_hi {
+                    let lr = (py as u32 - y0) as usize;
+                    any |= window(&flags[lr * words..][..words], x_lo, x_hi);
+                }
+                any
+            } else {
+                let (ty_lo, ty_hi) = (
+                    (y_lo as u32 - y0) as usize / 8,
+                    (y_hi as u32 - y0) as usize / 8,
+                );
+                let mut any = 0u64;
+                for ty in ty_lo..=ty_hi {
+                    any |= bits_in(&tiles[ty * tile_words..][..tile_words], x_lo / 8, x_hi / 8);
+                }
+                any
+            };
             if any == 0 {
                 continue;
             }
