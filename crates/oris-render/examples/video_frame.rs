@@ -63,6 +63,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let img = img.expect("repeat >= 1");
     write_png_atomic(&img, out)?;
+    // CROP=x,y,w,h,scale also writes OUT.crop.png, enlarged without filtering.
+    if let Some(c) = std::env::var_os("CROP") {
+        let v: Vec<u32> = c
+            .to_str()
+            .unwrap_or("")
+            .split(',')
+            .map(|x| x.parse().unwrap_or(0))
+            .collect();
+        if let [x, y, cw, ch, k] = v[..] {
+            let crop = image::imageops::crop_imm(&img, x, y, cw, ch).to_image();
+            let big = image::imageops::resize(
+                &crop,
+                cw * k,
+                ch * k,
+                image::imageops::FilterType::Nearest,
+            );
+            write_png_atomic(&big, format!("{out}.crop.png"))?;
+        }
+    }
     if std::env::var_os("COMPARE").is_some() {
         let t = Instant::now();
         let reference = render_supersampled(&face.mesh, &positions, &cam, &opts);

@@ -118,6 +118,22 @@ struct Parts {
 }
 
 impl Parts {
+    /// [`Parts::of`], through a process-wide cache of the last mesh analysed, so fresh
+    /// renderers (one per thread, per call of `render_frames`) do not redo it.
+    fn shared(triangles: &[[u32; 3]], vertices: usize) -> std::sync::Arc<Parts> {
+        use std::sync::{Arc, Mutex};
+        static LAST: Mutex<Option<Arc<Parts>>> = Mutex::new(None);
+        let mut last = LAST.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(p) = last.as_ref() {
+            if p.vertices == vertices && p.triangles == triangles {
+                return Arc::clone(p);
+            }
+        }
+        let p = Arc::new(Parts::of(triangles, vertices));
+        *last = Some(Arc::clone(&p));
+        p
+    }
+
     fn of(triangles: &[[u32; 3]], vertices: usize) -> Parts {
         // Union-find over vertices.
         let mut parent: Vec<u32> = (0..vertices as u32).collect();
@@ -516,7 +532,6 @@ pub struct Renderer {
     /// Flag bits of the band's own rows, `words` u64 per row.
     flags: Vec<u64>,
     words: usize,
-    cand: Vec<u32>,
     /// Sample slot of each flagged pixel (read only where flagged).
     slot: Vec<u32>,
     sub_ids: Vec<u32>,
@@ -540,7 +555,7 @@ pub struct Renderer {
     bg_row: Vec<u8>,
     focal_px: f32,
     /// The mesh's closed parts (recomputed when the triangle list changes).
-    parts: Parts,
+    parts: std::sync::Arc<Parts>,
     part_volume: Vec<f32>,
     part_max_z: Vec<f32>,
     part_cull: Vec<Cull>,
@@ -619,7 +634,7 @@ impl Renderer {
         }
         let s = opts.supersample.clamp(1, MAX_SUPERSAMPLE);
         if self.parts.triangles != mesh.triangles || self.parts.vertices != positions.len() {
-            self.parts = Parts::of(&mesh.triangles, positions.len());
+            self.parts = Parts::shared(&mesh.triangles, positions.len());
         }
         self.stage = [0.0; 7];
         let mut clock = std::time::Instant::now();
@@ -649,7 +664,6 @@ impl Renderer {
         self.depth.resize(wu * (rows + 2) + 8, 0.0);
         self.flags.resize(self.words * rows, 0);
         self.slot.resize(wu * rows, 0);
-        self.cand.resize(wu, 0);
         self.flagged = 0;
         let row_bytes = wu * 3;
         for b in 0..self.bins.len() {
@@ -777,25 +791,36 @@ impl Renderer {
         self.stris.clear();
         self.topo.clear();
         let closed = self.parts.closed.len();
+        let Renderer {
+            verts,
+            rtris,
+            stris,
+            topo,
+            parts,
+            part_cull,
+            focal_px,
+            ..
+        } = self;
+        let mut sink = Sink { rtris, stris, topo };
         for (t, tri) in mesh.triangles.iter().enumerate() {
-            let v = tri.map(|i| self.verts[i as usize]);
+            let v = tri.map(|i| &verts[i as usize]);
             let mat = mesh.materials.get(t).copied().unwrap_or(Material::Skin) as u8;
             if v[0].front && v[1].front && v[2].front {
                 if v[0].ok && v[1].ok && v[2].ok {
-                    let part = self.parts.tri_part[t] as usize;
+                    let part = parts.tri_part[t] as usize;
                     let cull = if part < closed {
-                        self.part_cull[part]
+                        part_cull[part]
                     } else {
                         Cull::None
                     };
-                    self.push_tri(v, *tri, mat, w, h, cull);
+                    push_tri(&mut sink, v, *tri, mat, w, h, cull);
                 }
                 continue;
             }
             if !(v[0].front || v[1].front || v[2].front) {
                 continue;
             }
-            self.clip(v, *tri, mat, w, h, s);
+            clip(&mut sink, v.map(|p| *p), *tri, mat, (w, h, s, *focal_px));
         }
         // A spare entry the shading loop reads for background pixels (never shown).
         self.stris.push(STri {
@@ -806,125 +831,6 @@ impl Renderer {
             y0: 0.0,
             look: 0,
         });
-    }
-
-    /// Near-plane clipping (Sutherland-Hodgman) of a triangle with a vertex behind it.
-    #[cold]
-    fn clip(&mut self, v: [PVert; 3], tri: [u32; 3], mat: u8, w: u32, h: u32, s: u32) {
-        let near = -Camera::NEAR_CM;
-        let mut poly = [PVert::default(); 4];
-        let mut n = 0;
-        for k in 0..3 {
-            let (a, b) = (v[k], v[(k + 1) % 3]);
-            if a.front {
-                poly[n] = a;
-                n += 1;
-            }
-            if a.front != b.front {
-                let t = (near - a.p.z) / (b.p.z - a.p.z);
-                poly[n] = PVert {
-                    p: a.p.lerp(b.p, t),
-                    n: a.n.lerp(b.n, t),
-                    front: true,
-                    ..PVert::default()
-                };
-                n += 1;
-            }
-        }
-        // Project the clipped polygon's vertices as `project` does.
-        let (cx, cy) = (w as f32 * 0.5, h as f32 * 0.5);
-        let f = self.focal_px;
-        let guard = GUARD_SAMPLES / s as f32;
-        for q in &mut poly[..n] {
-            let iz = 1.0 / -q.p.z;
-            let x = cx + q.p.x * iz * f;
-            let y = cy - q.p.y * iz * f;
-            if !(x.abs() < guard && y.abs() < guard && iz.is_finite()) {
-                return;
-            }
-            q.fx = snap(x);
-            q.fy = snap(y);
-            q.invz = iz;
-            q.ok = true;
-        }
-        for k in 1..n.saturating_sub(1) {
-            self.push_tri([poly[0], poly[k], poly[k + 1]], tri, mat, w, h, Cull::None);
-        }
-    }
-
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    fn push_tri(&mut self, mut v: [PVert; 3], src: [u32; 3], mat: u8, w: u32, h: u32, cull: Cull) {
-        let area =
-            (v[1].fx - v[0].fx) * (v[2].fy - v[0].fy) - (v[1].fy - v[0].fy) * (v[2].fx - v[0].fx);
-        if area == 0 {
-            return;
-        }
-        // Screen y points down: counter-clockwise as seen (the front) is a negative area.
-        let back = area > 0;
-        if (back && cull == Cull::Back) || (!back && cull == Cull::Front) {
-            return;
-        }
-        if !back {
-            v.swap(1, 2);
-        }
-        let fx = [v[0].fx, v[1].fx, v[2].fx];
-        let fy = [v[0].fy, v[1].fy, v[2].fy];
-        let (x_min, x_max) = (fx[0].min(fx[1]).min(fx[2]), fx[0].max(fx[1]).max(fx[2]));
-        let (y_min, y_max) = (fy[0].min(fy[1]).min(fy[2]), fy[0].max(fy[1]).max(fy[2]));
-        let pb = [
-            x_min.div_euclid(ONE).max(0),
-            x_max.div_euclid(ONE).min(w as i64 - 1),
-            y_min.div_euclid(ONE).max(0),
-            y_max.div_euclid(ONE).min(h as i64 - 1),
-        ];
-        if pb[0] > pb[1] || pb[2] > pb[3] {
-            return;
-        }
-        let first = |lo: i64| (lo - HALF + ONE - 1).div_euclid(ONE).max(0);
-        let last = |hi: i64, size: u32| (hi - HALF).div_euclid(ONE).min(size as i64 - 1);
-        let cb = [
-            first(x_min) as i32,
-            last(x_max, w) as i32,
-            first(y_min) as i32,
-            last(y_max, h) as i32,
-        ];
-        let area = area.abs() as f32;
-        let px = fx.map(|x| x as f32 / SUB);
-        let py = fy.map(|y| y as f32 / SUB);
-        let sc = SUB * SUB / area;
-        // Barycentric planes of vertices 0 and 1 relative to vertex 0 (l0 = 1, l1 = 0 there).
-        let (a0, b0) = (-(py[2] - py[1]) * sc, (px[2] - px[1]) * sc);
-        let (a1, b1) = (-(py[0] - py[2]) * sc, (px[0] - px[2]) * sc);
-        let iz = [v[0].invz, v[1].invz, v[2].invz];
-        let d = [
-            a0 * iz[0] + a1 * iz[1] - (a0 + a1) * iz[2],
-            b0 * iz[0] + b1 * iz[1] - (b0 + b1) * iz[2],
-            iz[0],
-        ];
-        let sign = if back { -1.0 } else { 1.0 };
-        let wn = [0, 1, 2].map(|k| v[k].n * (iz[k] * sign));
-        let (e0, e1) = (wn[0] - wn[2], wn[1] - wn[2]);
-        let look = if back { CAVITY } else { mat };
-        self.rtris.push(RTri {
-            fx: fx.map(|v| v as i32),
-            fy: fy.map(|v| v as i32),
-            cb,
-            pb: pb.map(|b| b as i32),
-            d,
-            zmax: iz[0].max(iz[1]).max(iz[2]),
-            x0: px[0],
-            y0: py[0],
-        });
-        self.stris.push(STri {
-            n0: wn[0].into(),
-            nx: (e0 * a0 + e1 * a1).into(),
-            ny: (e0 * b0 + e1 * b1).into(),
-            x0: px[0],
-            y0: py[0],
-            look,
-        });
-        self.topo.push(Topo { v: src, look });
     }
 
     /// For each band, the triangles whose pixel box meets its rows or the row above or
@@ -1083,37 +989,39 @@ impl Renderer {
             a == NONE || b == NONE || !topo[a as usize].continuous(&topo[b as usize])
         };
         let ids = &self.ids;
-        let cand = &mut self.cand;
         let row_of = |r: usize| &ids[r * wu..][..wu];
-        for r in 0..vrows {
-            let row = row_of(r);
-            // Gather the columns where the id changes without branching, then test those.
-            let mut n = 0;
-            for x in x0..x1 - 1 {
-                cand[n] = x as u32;
-                n += (row[x] != row[x + 1]) as usize;
-            }
-            let bits = &mut across[r * words..][..words];
-            for &x in &cand[..n] {
-                let x = x as usize;
-                if disc(row[x], row[x + 1]) {
-                    bits[x / 64] |= 1u64 << (x % 64);
+        let avx2 = simd_avx2();
+        // For each 64-column word, the columns where the ids differ (a bit mask), then
+        // the continuity test on those only.
+        let test = |a: &[u32], b: &[u32], bits: &mut [u64], lo: usize, hi: usize| {
+            let mut c = lo - lo % 64;
+            while c < hi {
+                let n = (hi - c).min(64);
+                let mut m = differ(&a[c..c + n], &b[c..c + n], avx2);
+                if c < lo {
+                    m &= u64::MAX << (lo - c);
                 }
-            }
-            if r + 1 < vrows {
-                let dn = row_of(r + 1);
-                let mut n = 0;
-                for x in x0..x1 {
-                    cand[n] = x as u32;
-                    n += (row[x] != dn[x]) as usize;
-                }
-                let bits = &mut down[r * words..][..words];
-                for &x in &cand[..n] {
-                    let x = x as usize;
-                    if disc(row[x], dn[x]) {
+                while m != 0 {
+                    let x = c + m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    if disc(a[x], b[x]) {
                         bits[x / 64] |= 1u64 << (x % 64);
                     }
                 }
+                c += 64;
+            }
+        };
+        for r in 0..vrows {
+            let row = row_of(r);
+            test(
+                &row[..wu - 1],
+                &row[1..],
+                &mut across[r * words..][..words],
+                x0,
+                x1 - 1,
+            );
+            if r + 1 < vrows {
+                test(row, row_of(r + 1), &mut down[r * words..][..words], x0, x1);
             }
         }
         // A pixel is flagged when a pair it belongs to differs, or when the diagonal
@@ -1331,6 +1239,8 @@ impl Renderer {
         let inv_s2 = 1.0 / s2 as f32;
         let offs: [f32; 16] = std::array::from_fn(|i| (i as f32 + 0.5) / s as f32);
         let enc = encoder();
+        // Sixteen entries so a look index masked with 15 needs no bounds check.
+        let looks16: [Prepared; 16] = std::array::from_fn(|i| looks[i.min(8)]);
         self.row.reserve(wu);
         self.kind.resize(wu, KIND_BG);
         let Renderer {
@@ -1375,7 +1285,7 @@ impl Renderer {
                         for x in x..end {
                             let id = ids[x];
                             let t = &stris[(id as usize).min(spare)];
-                            let m = &looks[t.look as usize];
+                            let m = &looks16[t.look as usize & 15];
                             lanes.set(x, normal_at(t, x as f32 + 0.5, yc), m);
                             kind[x] = if id != NONE { KIND_DIRECT } else { KIND_BG };
                         }
@@ -1442,13 +1352,19 @@ impl Renderer {
             // Branch-free: flagged pixels are overwritten below, and the lanes of
             // background pixels hold valid (unused) indices.
             let bgc = [bg_row[0], bg_row[1], bg_row[2]];
-            for x in x0..x1 {
-                let o = &mut out[x * 3..x * 3 + 3];
-                let lit = kind[x] != KIND_BG;
+            let mask = shade::TABLE_LEN - 1;
+            let pixels = out[x0 * 3..x1 * 3].chunks_exact_mut(3);
+            let lanes = kind[x0..x1]
+                .iter()
+                .zip(&ir[x0..x1])
+                .zip(&ig[x0..x1])
+                .zip(&ib[x0..x1]);
+            for (o, (((&k, &r), &g), &b)) in pixels.zip(lanes) {
+                let lit = k != KIND_BG;
                 let c = [
-                    table[ir[x] as usize],
-                    table[ig[x] as usize],
-                    table[ib[x] as usize],
+                    table[r as usize & mask],
+                    table[g as usize & mask],
+                    table[b as usize & mask],
                 ];
                 o[0] = if lit { c[0] } else { bgc[0] };
                 o[1] = if lit { c[1] } else { bgc[1] };
@@ -1475,6 +1391,170 @@ impl Renderer {
 const KIND_BG: u8 = 0;
 const KIND_DIRECT: u8 = 1;
 const KIND_EDGE: u8 = 2;
+
+/// Where set-up triangles go.
+struct Sink<'a> {
+    rtris: &'a mut Vec<RTri>,
+    stris: &'a mut Vec<STri>,
+    topo: &'a mut Vec<Topo>,
+}
+
+/// Near-plane clipping (Sutherland-Hodgman) of a triangle with a vertex behind it.
+#[cold]
+fn clip(
+    sink: &mut Sink,
+    v: [PVert; 3],
+    tri: [u32; 3],
+    mat: u8,
+    (w, h, s, f): (u32, u32, u32, f32),
+) {
+    let near = -Camera::NEAR_CM;
+    let mut poly = [PVert::default(); 4];
+    let mut n = 0;
+    for k in 0..3 {
+        let (a, b) = (v[k], v[(k + 1) % 3]);
+        if a.front {
+            poly[n] = a;
+            n += 1;
+        }
+        if a.front != b.front {
+            let t = (near - a.p.z) / (b.p.z - a.p.z);
+            poly[n] = PVert {
+                p: a.p.lerp(b.p, t),
+                n: a.n.lerp(b.n, t),
+                front: true,
+                ..PVert::default()
+            };
+            n += 1;
+        }
+    }
+    // Project the clipped polygon's vertices as `project` does.
+    let (cx, cy) = (w as f32 * 0.5, h as f32 * 0.5);
+    let guard = GUARD_SAMPLES / s as f32;
+    for q in &mut poly[..n] {
+        let iz = 1.0 / -q.p.z;
+        let x = cx + q.p.x * iz * f;
+        let y = cy - q.p.y * iz * f;
+        if !(x.abs() < guard && y.abs() < guard && iz.is_finite()) {
+            return;
+        }
+        q.fx = snap(x);
+        q.fy = snap(y);
+        q.invz = iz;
+        q.ok = true;
+    }
+    for k in 1..n.saturating_sub(1) {
+        push_tri(
+            sink,
+            [&poly[0], &poly[k], &poly[k + 1]],
+            tri,
+            mat,
+            w,
+            h,
+            Cull::None,
+        );
+    }
+}
+
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn push_tri(
+    sink: &mut Sink,
+    mut v: [&PVert; 3],
+    src: [u32; 3],
+    mat: u8,
+    w: u32,
+    h: u32,
+    cull: Cull,
+) {
+    let area =
+        (v[1].fx - v[0].fx) * (v[2].fy - v[0].fy) - (v[1].fy - v[0].fy) * (v[2].fx - v[0].fx);
+    if area == 0 {
+        return;
+    }
+    // Screen y points down: counter-clockwise as seen (the front) is a negative area.
+    let back = area > 0;
+    if (back && cull == Cull::Back) || (!back && cull == Cull::Front) {
+        return;
+    }
+    if !back {
+        v.swap(1, 2);
+    }
+    let fx = [v[0].fx, v[1].fx, v[2].fx];
+    let fy = [v[0].fy, v[1].fy, v[2].fy];
+    let (x_min, x_max) = (fx[0].min(fx[1]).min(fx[2]), fx[0].max(fx[1]).max(fx[2]));
+    let (y_min, y_max) = (fy[0].min(fy[1]).min(fy[2]), fy[0].max(fy[1]).max(fy[2]));
+    let pb = [
+        x_min.div_euclid(ONE).max(0),
+        x_max.div_euclid(ONE).min(w as i64 - 1),
+        y_min.div_euclid(ONE).max(0),
+        y_max.div_euclid(ONE).min(h as i64 - 1),
+    ];
+    if pb[0] > pb[1] || pb[2] > pb[3] {
+        return;
+    }
+    let first = |lo: i64| (lo - HALF + ONE - 1).div_euclid(ONE).max(0);
+    let last = |hi: i64, size: u32| (hi - HALF).div_euclid(ONE).min(size as i64 - 1);
+    let cb = [
+        first(x_min) as i32,
+        last(x_max, w) as i32,
+        first(y_min) as i32,
+        last(y_max, h) as i32,
+    ];
+    let area = area.abs() as f32;
+    let px = fx.map(|x| x as f32 / SUB);
+    let py = fy.map(|y| y as f32 / SUB);
+    let sc = SUB * SUB / area;
+    // Barycentric planes of vertices 0 and 1 relative to vertex 0 (l0 = 1, l1 = 0 there).
+    let (a0, b0) = (-(py[2] - py[1]) * sc, (px[2] - px[1]) * sc);
+    let (a1, b1) = (-(py[0] - py[2]) * sc, (px[0] - px[2]) * sc);
+    let iz = [v[0].invz, v[1].invz, v[2].invz];
+    let d = [
+        a0 * iz[0] + a1 * iz[1] - (a0 + a1) * iz[2],
+        b0 * iz[0] + b1 * iz[1] - (b0 + b1) * iz[2],
+        iz[0],
+    ];
+    let sign = if back { -1.0 } else { 1.0 };
+    let wn = [0, 1, 2].map(|k| v[k].n * (iz[k] * sign));
+    let (e0, e1) = (wn[0] - wn[2], wn[1] - wn[2]);
+    let look = if back { CAVITY } else { mat };
+    sink.rtris.push(RTri {
+        fx: fx.map(|v| v as i32),
+        fy: fy.map(|v| v as i32),
+        cb,
+        pb: pb.map(|b| b as i32),
+        d,
+        zmax: iz[0].max(iz[1]).max(iz[2]),
+        x0: px[0],
+        y0: py[0],
+    });
+    sink.stris.push(STri {
+        n0: wn[0].into(),
+        nx: (e0 * a0 + e1 * a1).into(),
+        ny: (e0 * b0 + e1 * b1).into(),
+        x0: px[0],
+        y0: py[0],
+        look,
+    });
+    sink.topo.push(Topo { v: src, look });
+}
+
+/// Bit i set where `a[i] != b[i]` (at most 64 entries).
+#[inline(always)]
+fn differ(a: &[u32], b: &[u32], avx2: bool) -> u64 {
+    let n = a.len().min(b.len()).min(64);
+    #[cfg(target_arch = "x86_64")]
+    if avx2 && n == 64 {
+        // SAFETY: AVX2 is present (checked by the caller); both slices hold 64 entries.
+        return unsafe { simd::differ64(&a[..64], &b[..64]) };
+    }
+    let _ = avx2; // only read on x86_64
+    let mut bits = 0u64;
+    for i in 0..n {
+        bits |= ((a[i] != b[i]) as u64) << i;
+    }
+    bits
+}
 
 /// Bits `lo..=hi` (at most 64) of a bit row, bit 0 being column `lo`.
 #[inline(always)]
@@ -1668,6 +1748,20 @@ fn snap(x: f32) -> i64 {
 #[cfg(target_arch = "x86_64")]
 mod simd {
     use std::arch::x86_64::*;
+
+    /// [`super::differ`] for exactly 64 entries.
+    #[target_feature(enable = "avx2")]
+    pub unsafe fn differ64(a: &[u32], b: &[u32]) -> u64 {
+        assert!(a.len() >= 64 && b.len() >= 64);
+        let mut bits = 0u64;
+        for c in 0..8 {
+            let va = _mm256_loadu_si256(a.as_ptr().add(8 * c) as *const __m256i);
+            let vb = _mm256_loadu_si256(b.as_ptr().add(8 * c) as *const __m256i);
+            let eq = _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(va, vb)));
+            bits |= ((!eq as u64) & 0xff) << (8 * c);
+        }
+        bits
+    }
 
     /// [`super::span_i32`] on 8 pixels at a time. `ids` and `depth` must hold at least
     /// `n` rounded up to a multiple of 8 elements; lanes past `n` are stored unchanged.

@@ -194,19 +194,23 @@ fn linear_to_srgb(l: f32) -> f32 {
 
 /// Linear [0, 1] to sRGB bytes through a table of `ENCODE_STEPS + 1` entries.
 pub(crate) struct Encoder {
-    table: Vec<u8>,
+    /// `ENCODE_STEPS + 1` entries, padded with 255 to `TABLE_LEN` so that an index
+    /// masked with `TABLE_LEN - 1` needs no bounds check.
+    table: Box<[u8; TABLE_LEN]>,
 }
+
+/// Length of the padded encoding table (a power of two above `ENCODE_STEPS`).
+pub(crate) const TABLE_LEN: usize = 8192;
 
 const ENCODE_STEPS: usize = 4096;
 
 impl Encoder {
     pub fn new() -> Encoder {
-        let table = (0..=ENCODE_STEPS)
-            .map(|i| {
-                let s = linear_to_srgb(i as f32 / ENCODE_STEPS as f32);
-                (s * 255.0 + 0.5).clamp(0.0, 255.0) as u8
-            })
-            .collect();
+        let mut table = Box::new([255u8; TABLE_LEN]);
+        for (i, t) in table.iter_mut().take(ENCODE_STEPS + 1).enumerate() {
+            let s = linear_to_srgb(i as f32 / ENCODE_STEPS as f32);
+            *t = (s * 255.0 + 0.5).clamp(0.0, 255.0) as u8;
+        }
         Encoder { table }
     }
 
@@ -227,8 +231,8 @@ impl Encoder {
         unsafe { v.to_int_unchecked::<i32>() as u32 }
     }
 
-    /// `ENCODE_STEPS + 1` entries: `table()[Encoder::index(l)] == encode(l)`.
-    pub fn table(&self) -> &[u8] {
+    /// `table()[Encoder::index(l)] == encode(l)`; padded to `TABLE_LEN`.
+    pub fn table(&self) -> &[u8; TABLE_LEN] {
         &self.table
     }
 }
