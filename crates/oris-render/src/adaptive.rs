@@ -1264,6 +1264,16 @@ impl Renderer {
             let ids = &ids[(r - band.ry0) as usize * wu..][..wu];
             let fr = &flags[lr * words..][..words];
             let out = &mut band_out[lr * wu * 3..][..wu * 3];
+            // This row's covered columns (or flagged ones): the rest is background.
+            let flagged = |x: usize| s > 1 && (fr[x / 64] >> (x % 64)) & 1 != 0;
+            let (mut lo, mut hi) = (x0, x1);
+            while lo < hi && ids[lo] == NONE && !flagged(lo) {
+                lo += 1;
+            }
+            while hi > lo && ids[hi - 1] == NONE && !flagged(hi - 1) {
+                hi -= 1;
+            }
+            let (x0, x1) = (lo, hi);
             out[..x0 * 3].copy_from_slice(&bg_row[..x0 * 3]);
             out[x1 * 3..].copy_from_slice(&bg_row[x1 * 3..]);
             comp_w.clear();
@@ -1274,35 +1284,27 @@ impl Renderer {
                 let mut lanes = row.slices(wu);
                 let kind = &mut kind[..wu];
                 kind[x0..x1].fill(KIND_BG);
-                let mut x = x0;
-                while x < x1 {
-                    // Up to the next 64-column boundary: one flag word.
-                    let end = ((x / 64 + 1) * 64).min(x1);
-                    let word = if s > 1 { fr[x / 64] } else { 0 };
-                    if word == 0 {
-                        // Branch-free: the background reads the spare last entry.
-                        let spare = stris.len() - 1;
-                        for x in x..end {
-                            let id = ids[x];
-                            let t = &stris[(id as usize).min(spare)];
-                            let m = &looks16[t.look as usize & 15];
-                            lanes.set(x, normal_at(t, x as f32 + 0.5, yc), m);
-                            kind[x] = if id != NONE { KIND_DIRECT } else { KIND_BG };
-                        }
-                        x = end;
-                        continue;
-                    }
-                    for x in x..end {
-                        let id = ids[x];
-                        if (word >> (x % 64)) & 1 == 0 {
-                            if id != NONE {
-                                kind[x] = KIND_DIRECT;
-                                let t = &stris[id as usize];
-                                let m = &looks[t.look as usize];
-                                lanes.set(x, normal_at(t, x as f32 + 0.5, yc), m);
-                            }
-                            continue;
-                        }
+                // Every pixel branch-free (the background reads the spare last entry),
+                // then the flagged ones of each 64-column flag word redone from their
+                // samples.
+                let spare = stris.len() - 1;
+                for x in x0..x1 {
+                    let id = ids[x];
+                    let t = &stris[(id as usize).min(spare)];
+                    let m = &looks16[t.look as usize & 15];
+                    lanes.set(x, normal_at(t, x as f32 + 0.5, yc), m);
+                    kind[x] = if id != NONE { KIND_DIRECT } else { KIND_BG };
+                }
+                let row_flags: usize = fr.iter().map(|w| w.count_ones() as usize).sum();
+                comp.reserve(row_flags * s2);
+                let mut cl = comp.slices(row_flags * s2);
+                let mut k = if s > 1 { x0 / 64 } else { words };
+                while k < words && k * 64 < x1 {
+                    let mut word = fr[k];
+                    k += 1;
+                    while word != 0 {
+                        let x = (k - 1) * 64 + word.trailing_zeros() as usize;
+                        word &= word - 1;
                         kind[x] = KIND_EDGE;
                         let sl = slot[lr * wu + x] as usize;
                         let sub = &sub_ids[sl * s2..][..s2];
@@ -1332,8 +1334,6 @@ impl Renderer {
                             count: groups.len() as u32,
                             bg: bg_count as f32 * inv_s2,
                         });
-                        comp.reserve(nc + groups.len());
-                        let mut cl = comp.slices(nc + groups.len());
                         for &(gid, n, sx, sy) in groups.iter() {
                             let k = 1.0 / n as f32;
                             let t = &stris[gid as usize];
@@ -1342,7 +1342,6 @@ impl Renderer {
                             nc += 1;
                         }
                     }
-                    x = end;
                 }
             }
             row.shade(x0, x1, true);
