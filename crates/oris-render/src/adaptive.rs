@@ -1,22 +1,24 @@
 //! The fast path behind [`crate::render`]: edge-adaptive anti-aliasing with reusable
-//! buffers ([`Renderer`]).
+//! buffers ([`Renderer`]). docs/renderer.md has the measurements.
 //!
 //! 1. Vertices: camera space, vertex normals from the camera-space positions (a rotation
 //!    keeps cross products), projection to pixels and snapping to 1/256 pixel once per
 //!    vertex; only triangles reaching behind the near plane take the clipping path.
+//!    Closed parts of the mesh seen from outside skip the faces turned away ([`Parts`]).
 //! 2. Triangle setup: fixed-point vertices, the 1/depth plane and the perspective-correct
 //!    normal as an affine function of the pixel position (`sum l_i n_i / z_i` is linear
 //!    in screen space, renormalised when shaded), binned into bands of [`BAND_ROWS`] rows.
 //! 3. Per band, visibility at one sample per pixel (the pixel centre; the same exact
 //!    edge functions, tie rule and z-test as the reference), for the band's rows plus one
-//!    row above and below.
-//! 4. Edge detection: two neighbouring pixels (across, down and both diagonals) whose
-//!    centres see different triangles are a *discontinuity* unless the two triangles share
-//!    a mesh vertex and have the same look (material and side): across such a shared edge
-//!    the interpolated normal is continuous (vertex normals are shared), so there is
-//!    nothing to anti-alias. Both pixels of a discontinuous pair are flagged; silhouettes,
-//!    material boundaries, the lip line, front/back changes and separate parts
-//!    overlapping (teeth behind lips, eyeballs behind lids) all flag.
+//!    row above and below; 8 pixels at a time with AVX2.
+//! 4. Edge detection: two neighbouring pixels (across or down) whose centres see
+//!    different triangles are a *discontinuity* unless the two triangles share a mesh
+//!    vertex and have the same look (material and side): across such a shared edge the
+//!    interpolated normal is continuous (vertex normals are shared), so there is nothing
+//!    to anti-alias. Both pixels of a discontinuous pair are flagged, and so is a pixel
+//!    whose diagonal neighbour differs from both side neighbours next to it (its corner
+//!    may be cut). Silhouettes, material boundaries, the lip line, front/back changes and
+//!    separate parts overlapping (teeth behind lips, eyeballs behind lids) all flag.
 //! 5. Flagged pixels get `s x s` coverage samples (regular grid, like the reference):
 //!    every triangle of the band whose box touches a flagged pixel is tested there, exactly
 //!    as in a full supersampled pass, so a sliver missed by the centre samples is still
@@ -25,7 +27,7 @@
 //!    Every other pixel is shaded once at its centre.
 //! 6. Shading in rows: the normals and material constants of a row's pixels are gathered
 //!    into flat arrays, lit in one branch-free loop the compiler vectorises (8 lanes with
-//!    AVX when the CPU has it, else SSE2; plain IEEE operations without fused
+//!    AVX2 when the CPU has it, else SSE2; plain IEEE operations without fused
 //!    multiply-add, so both give the same bits), then encoded to sRGB by table.
 //!
 //! What it cannot see: a feature thinner than a pixel that covers no pixel centre in any

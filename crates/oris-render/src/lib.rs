@@ -4,15 +4,21 @@
 //! ([`TriMesh`]), one position per mesh vertex (rest or deformed, in
 //! centimetres), a [`Camera`] and [`RenderOptions`], and returns an sRGB
 //! [`RgbImage`] of exactly `width` x `height` pixels. The same inputs give the
-//! same bytes on the same build (single-threaded, no randomness, fixed-point
-//! coverage, table-based colour encoding). It draws perspective-projected,
-//! z-buffered, smooth Blinn-Phong-shaded triangles, both sides (a triangle
-//! seen from its back is drawn in the palette's `Cavity` look), anti-aliased
-//! by supersampling (coverage and depth per sample, box filter in linear
-//! light; lighting once per pixel and visible triangle, see `resolve`). Around it: camera presets that frame a given box
-//! ([`Camera::preset`]), atomic PNG writing ([`write_png_atomic`]) and labelled
-//! contact sheets ([`contact_sheet`]). It knows nothing about muscles, rigs,
-//! poses or animation: it only draws the positions it is given.
+//! same bytes on the same build (one frame per thread, no randomness,
+//! fixed-point coverage, vector paths bit-identical to the portable ones,
+//! table-based colour encoding). It draws perspective-projected, z-buffered,
+//! smooth Blinn-Phong-shaded triangles, both sides (a triangle seen from its
+//! back is drawn in the palette's `Cavity` look), anti-aliased edge-adaptively:
+//! one visibility sample per pixel, and `supersample x supersample` coverage
+//! samples (box filter in linear light, lighting once per visible triangle) in
+//! the pixels where the visible surface is discontinuous. [`Renderer`] keeps
+//! the buffers between frames ([`Renderer::render_into`] fills a caller's
+//! buffer); [`render_frames`] draws many frames on all cores;
+//! [`render_supersampled`] is the full-supersampling reference. Around it:
+//! camera presets that frame a given box ([`Camera::preset`]), atomic PNG
+//! writing ([`write_png_atomic`]) and labelled contact sheets
+//! ([`contact_sheet`]). It knows nothing about muscles, rigs, poses or
+//! animation: it only draws the positions it is given. See docs/renderer.md.
 //!
 //! Conventions: the face looks down +z toward the viewer, y is up, x is to the
 //! viewer's right. Lights are attached to the camera (see [`shade`]).
@@ -147,10 +153,11 @@ pub fn render_frames_on<P: AsRef<[Vec3]> + Sync>(
     let threads = threads.clamp(1, frames.len().max(1));
     let mut out: Vec<Option<RgbImage>> = vec![None; frames.len()];
     if threads == 1 {
-        let mut r = Renderer::new();
+        let mut r = pooled();
         for (o, f) in out.iter_mut().zip(frames) {
             *o = Some(r.render(mesh, f.as_ref(), camera, opts));
         }
+        unpool(r);
     } else {
         // Frames are dealt round-robin, so neighbouring frames are drawn at the same time.
         let mut lanes: Vec<Vec<(usize, &mut Option<RgbImage>)>> =
@@ -161,10 +168,11 @@ pub fn render_frames_on<P: AsRef<[Vec3]> + Sync>(
         std::thread::scope(|scope| {
             for lane in lanes {
                 scope.spawn(move || {
-                    let mut r = Renderer::new();
+                    let mut r = pooled();
                     for (i, o) in lane {
                         *o = Some(r.render(mesh, frames[i].as_ref(), camera, opts));
                     }
+                    unpool(r);
                 });
             }
         });
@@ -172,6 +180,25 @@ pub fn render_frames_on<P: AsRef<[Vec3]> + Sync>(
     out.into_iter()
         .map(|o| o.expect("every frame rendered"))
         .collect()
+}
+
+/// Renderers kept between calls of [`render_frames_on`] (their buffers are sized
+/// already); which one a thread gets never changes the output.
+static POOL: std::sync::Mutex<Vec<Renderer>> = std::sync::Mutex::new(Vec::new());
+
+fn pooled() -> Renderer {
+    POOL.lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .pop()
+        .unwrap_or_default()
+}
+
+fn unpool(r: Renderer) {
+    let mut pool = POOL.lock().unwrap_or_else(|e| e.into_inner());
+    // Enough for the threads of one call on this machine; the rest are dropped.
+    if pool.len() < std::thread::available_parallelism().map_or(2, |n| n.get()) {
+        pool.push(r);
+    }
 }
 
 /// Full supersampling: coverage and depth at every one of the `supersample^2`
