@@ -99,6 +99,12 @@ pub struct CommonArgs {
     /// Anti-aliasing samples per pixel along each axis.
     #[arg(long, default_value_t = 2)]
     pub supersample: u32,
+    /// x264 preset (ultrafast .. veryslow): faster presets make larger files.
+    #[arg(long, default_value = "veryfast")]
+    pub preset: String,
+    /// x264 quality, 0 (lossless) .. 51; 18-23 look clean.
+    #[arg(long, default_value_t = 20)]
+    pub crf: u8,
     /// No progress bar or messages.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -458,18 +464,21 @@ fn run(bytes: &[u8], name: &str, c: CommonArgs, default_output: &str) -> Result<
             supersample: c.supersample.clamp(1, 4),
             ..RenderOptions::new(c.size.0, c.size.1)
         };
-        crate::video::write(
-            &out,
-            &face,
-            &rig,
-            &field,
-            &anim,
-            &camera,
-            &ropts,
-            audio.as_ref(),
-            c.audio.as_deref(),
-            c.quiet,
-        )?;
+        let job = crate::video::Job {
+            face: &face,
+            rig: &rig,
+            field: &field,
+            camera: &camera,
+            ropts: &ropts,
+            audio: audio.as_ref(),
+            audio_path: c.audio.as_deref(),
+            quiet: c.quiet,
+            quality: crate::video::Quality {
+                preset: c.preset.clone(),
+                crf: c.crf,
+            },
+        };
+        crate::video::write(&out, &anim, &job)?;
     }
     Ok(())
 }

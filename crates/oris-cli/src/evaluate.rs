@@ -195,18 +195,18 @@ fn stimuli(
         let opts = test_options(d, seed);
         let anim = animate(&rig, &tl, &phones, &[], &opts).map_err(input_error)?;
         let name = format!("stimulus_{:02}.mp4", n + 1);
-        crate::video::write(
-            &output.join(&name),
-            &face,
-            &rig,
-            &field,
-            &anim,
-            &camera,
-            &ropts,
-            None,
-            None,
-            true,
-        )?;
+        let job = crate::video::Job {
+            face: &face,
+            rig: &rig,
+            field: &field,
+            camera: &camera,
+            ropts: &ropts,
+            audio: None,
+            audio_path: None,
+            quiet: true,
+            quality: crate::video::Quality::default(),
+        };
+        crate::video::write(&output.join(&name), &anim, &job)?;
         key += &format!("{name},{class},{},{}\n", c.stimulus, c.example);
     }
     crate::curves::write_atomic(&output.join("key.csv"), &key)?;

@@ -29,24 +29,63 @@ pub struct Split {
     pub encode: f64,
 }
 
+/// x264 settings.
+pub struct Quality {
+    pub preset: String,
+    pub crf: u8,
+}
+
+impl Default for Quality {
+    fn default() -> Quality {
+        Quality {
+            preset: "veryfast".into(),
+            crf: 20,
+        }
+    }
+}
+
 enum Sink {
     Video(VideoEncoder),
     Frames(FrameSequence),
 }
 
-#[allow(clippy::too_many_arguments)]
-pub fn write(
-    out: &Path,
-    face: &Face,
-    rig: &Rig,
-    field: &PoseField,
-    anim: &Animation,
-    camera: &Camera,
-    ropts: &RenderOptions,
-    audio: Option<&Audio>,
-    audio_path: Option<&Path>,
-    quiet: bool,
-) -> Result<Split> {
+/// What a render of an animation needs besides the poses.
+pub struct Job<'a> {
+    pub face: &'a Face,
+    pub rig: &'a Rig,
+    pub field: &'a PoseField,
+    pub camera: &'a Camera,
+    pub ropts: &'a RenderOptions,
+    /// Decoded audio, written beside PNG frames.
+    pub audio: Option<&'a Audio>,
+    /// The audio file, muxed into a video.
+    pub audio_path: Option<&'a Path>,
+    pub quiet: bool,
+    pub quality: Quality,
+}
+
+pub fn write(out: &Path, anim: &Animation, job: &Job) -> Result<Split> {
+    let Job {
+        face,
+        rig,
+        field,
+        camera,
+        ropts,
+        audio,
+        audio_path,
+        quiet,
+        quality,
+    } = job;
+    let (face, rig, field, camera, ropts, audio, audio_path, quiet) = (
+        *face,
+        *rig,
+        *field,
+        *camera,
+        *ropts,
+        *audio,
+        *audio_path,
+        *quiet,
+    );
     let wants_video = out
         .extension()
         .and_then(|e| e.to_str())
@@ -55,6 +94,8 @@ pub fn write(
     let mut sink = if wants_video {
         let (num, den) = fps_rational(anim.fps);
         let mut spec = VideoSpec::new(w, h, num, den);
+        spec.preset = quality.preset.clone();
+        spec.crf = quality.crf;
         if let Some(a) = audio_path {
             spec = spec.with_audio(a);
         }
