@@ -350,6 +350,8 @@ pub fn run_demo(a: DemoArgs) -> Result<()> {
         c.emotions.push("happiness:0.7".into());
     }
     if c.plot.is_none() && c.output.is_none() && c.curves.is_none() {
+        // with no outputs named: the video (frames without ffmpeg) and the lip plot
+        c.output = Some("demo.mp4".into());
         c.plot = Some("demo_lips.svg".into());
     }
     run(
