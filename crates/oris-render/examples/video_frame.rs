@@ -21,6 +21,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         pose.set(&rig, "zygomatic_major_left", 0.3)?;
     }
     let positions = PoseField::new(&face, &rig).evaluate(&rig, &pose);
+    let mut face = face;
+    if std::env::var_os("NOTEETH").is_some() {
+        let keep: Vec<usize> = (0..face.mesh.triangles.len())
+            .filter(|&t| {
+                !matches!(
+                    face.mesh.materials[t],
+                    oris_core::Material::Teeth
+                        | oris_core::Material::Gums
+                        | oris_core::Material::Tongue
+                )
+            })
+            .collect();
+        face.mesh.triangles = keep.iter().map(|&t| face.mesh.triangles[t]).collect();
+        face.mesh.materials = keep.iter().map(|&t| face.mesh.materials[t]).collect();
+    }
     let opts = RenderOptions {
         supersample: ss,
         ..RenderOptions::new(w, h)

@@ -88,6 +88,8 @@ struct RTri {
     zmax: f32,
     x0: f32,
     y0: f32,
+    /// The closed part it belongs to when that part is tested for occlusion, else NONE.
+    part: u32,
 }
 
 /// Which faces of a closed part cannot be seen this frame.
@@ -561,6 +563,11 @@ pub struct Renderer {
     part_volume: Vec<f32>,
     part_max_z: Vec<f32>,
     part_cull: Vec<Cull>,
+    /// Per closed part: its pixel box this frame, the 1/depth of its nearest vertex, and
+    /// (per band) whether every pixel centre in its box is already nearer.
+    part_box: Vec<[i32; 4]>,
+    part_near: Vec<f32>,
+    part_hidden: Vec<u8>,
     flagged: usize,
     stage: [f64; 7],
 }
@@ -758,6 +765,14 @@ impl Renderer {
                 *z = z.max(v.p.z);
             }
         }
+        self.part_near.clear();
+        self.part_near.extend(self.part_max_z.iter().map(|&z| {
+            if z < 0.0 {
+                -1.0 / z
+            } else {
+                f32::INFINITY
+            }
+        }));
         self.part_cull.clear();
         self.part_cull
             .extend(
@@ -800,10 +815,18 @@ impl Renderer {
             topo,
             parts,
             part_cull,
+            part_box,
             focal_px,
             ..
         } = self;
-        let mut sink = Sink { rtris, stris, topo };
+        part_box.clear();
+        part_box.resize(closed, [i32::MAX, i32::MIN, i32::MAX, i32::MIN]);
+        let mut sink = Sink {
+            rtris,
+            stris,
+            topo,
+            boxes: part_box,
+        };
         for (t, tri) in mesh.triangles.iter().enumerate() {
             let v = tri.map(|i| &verts[i as usize]);
             let mat = mesh.materials.get(t).copied().unwrap_or(Material::Skin) as u8;
@@ -815,7 +838,13 @@ impl Renderer {
                     } else {
                         Cull::None
                     };
-                    push_tri(&mut sink, v, *tri, mat, w, h, cull);
+                    // Parts seen from outside are also tested for occlusion by band.
+                    let group = if cull != Cull::None {
+                        part as u32
+                    } else {
+                        NONE
+                    };
+                    push_tri(&mut sink, v, *tri, mat, w, h, cull, group);
                 }
                 continue;
             }
@@ -887,88 +916,46 @@ impl Renderer {
         }
         let ids = &mut self.ids[..];
         let depth = &mut self.depth[..];
-        for &id in &self.bins[band.b] {
-            let t = &self.rtris[id as usize];
-            let y_lo = (t.cb[2] as i64).max(ry0);
-            let y_hi = (t.cb[3] as i64).min(ry1 - 1);
-            let (x_lo, x_hi) = (t.cb[0] as i64, t.cb[1] as i64);
-            if y_lo > y_hi || x_lo > x_hi {
+        let bin = &self.bins[band.b];
+        let rtris = &self.rtris;
+        // First everything but the closed parts; then each closed part whose nearest
+        // vertex is farther than every pixel centre in its box (in these rows) is hidden
+        // here and skipped, the others drawn. (Only the order of equal depths changes.)
+        for &id in bin {
+            let t = &rtris[id as usize];
+            if t.part == NONE {
+                raster_tri(ids, depth, t, id, wu, ry0, ry1, avx2);
+            }
+        }
+        let hidden = &mut self.part_hidden;
+        hidden.clear();
+        hidden.resize(self.part_near.len(), UNTESTED);
+        for &id in bin {
+            let t = &rtris[id as usize];
+            if t.part == NONE {
                 continue;
             }
-            let (fx, fy) = (t.fx.map(i64::from), t.fy.map(i64::from));
-            let mut ex = [0i64; 3];
-            let mut ey = [0i64; 3];
-            let mut row = [0i64; 3];
-            let (sx0, sy0) = (x_lo * ONE + HALF, y_lo * ONE + HALF);
-            for k in 0..3 {
-                let (a, c) = ((k + 1) % 3, (k + 2) % 3);
-                ex[k] = fx[c] - fx[a];
-                ey[k] = fy[c] - fy[a];
-                // Tie rule: an edge owns the samples exactly on it when it runs down the
-                // screen, or exactly horizontally toward -x.
-                let owns = ey[k] > 0 || (ey[k] == 0 && ex[k] < 0);
-                row[k] = ex[k] * (sy0 - fy[a]) - ey[k] * (sx0 - fx[a]) - (!owns) as i64;
+            let p = t.part as usize;
+            if hidden[p] == UNTESTED {
+                let b = self.part_box[p];
+                let (r0, r1) = (b[2].max(ry0 as i32), b[3].min(ry1 as i32 - 1));
+                let near = self.part_near[p];
+                // (Columns outside the band's extent hold another band's data: a box
+                // reaching there counts as not covered.)
+                let covered = r0 <= r1
+                    && b[0] as usize >= band.x0
+                    && (b[1] as usize) < band.x1
+                    && (r0..=r1).all(|y| {
+                        let row = &depth[(y as i64 - ry0) as usize * wu..][..wu];
+                        row[b[0] as usize..=b[1] as usize].iter().all(|&d| d > near)
+                    });
+                hidden[p] = if covered { HIDDEN } else { SHOWN };
             }
-            let [dx, dy, d0] = t.d;
-            let xs = x_lo as f32 + 0.5 - t.x0;
-            let n = (x_hi - x_lo + 1) as usize;
-            // Within a small box the edge functions fit an i32 (|E| < 2 ext (ext + 256),
-            // also over the up to 7 lanes a vector span runs past the box).
-            let ext = (fx[0].max(fx[1]).max(fx[2]) - fx[0].min(fx[1]).min(fx[2]))
-                .max(fy[0].max(fy[1]).max(fy[2]) - fy[0].min(fy[1]).min(fy[2]));
-            let small = ext < 16_000 && n <= 64;
-            for y in y_lo..=y_hi {
-                let base = (y - ry0) as usize * wu + x_lo as usize;
-                let dyrow = d0 + dy * ((y as f32 + 0.5) - t.y0);
-                if small {
-                    let e = row.map(|v| v as i32);
-                    let step = ey.map(|v| (v * ONE) as i32);
-                    #[cfg(target_arch = "x86_64")]
-                    if avx2 {
-                        // SAFETY: only called with AVX2 present; `ids` and `depth` hold 8
-                        // more elements than any row span reaches.
-                        unsafe {
-                            simd::span_i32(
-                                &mut ids[base..base + n + 7],
-                                &mut depth[base..base + n + 7],
-                                n,
-                                id,
-                                e,
-                                step,
-                                (dyrow, dx, xs),
-                            )
-                        };
-                        for k in 0..3 {
-                            row[k] += ex[k] * ONE;
-                        }
-                        continue;
-                    }
-                    let _ = avx2; // only read on x86_64
-                    span_i32(
-                        &mut ids[base..base + n],
-                        &mut depth[base..base + n],
-                        id,
-                        e,
-                        step,
-                        (dyrow, dx, xs),
-                    );
-                } else {
-                    span_i64(
-                        &mut ids[base..base + n],
-                        &mut depth[base..base + n],
-                        id,
-                        row,
-                        ey.map(|v| v * ONE),
-                        (dyrow, dx, xs),
-                    );
-                }
-                for k in 0..3 {
-                    row[k] += ex[k] * ONE;
-                }
+            if hidden[p] == SHOWN {
+                raster_tri(ids, depth, t, id, wu, ry0, ry1, avx2);
             }
         }
     }
-
     /// Flag the pixels of the band's rows that take part in a discontinuous neighbour
     /// pair (across or down), or whose corner a discontinuity may cut (below); returns
     /// how many, with sample slots assigned.
@@ -1105,6 +1092,7 @@ impl Renderer {
             sub_doff,
             slot_min,
             tiles,
+            part_hidden,
             ..
         } = self;
         let flags = &flags[..words * (y1 - y0) as usize];
@@ -1145,7 +1133,7 @@ impl Renderer {
             let t = &rtris[id as usize];
             let y_lo = t.pb[2].max(y0 as i32);
             let y_hi = t.pb[3].min(y1 as i32 - 1);
-            if y_lo > y_hi {
+            if y_lo > y_hi || (t.part != NONE && part_hidden[t.part as usize] == HIDDEN) {
                 continue;
             }
             let (x_lo, x_hi) = (t.pb[0] as usize, t.pb[1] as usize);
@@ -1393,11 +1381,111 @@ const KIND_BG: u8 = 0;
 const KIND_DIRECT: u8 = 1;
 const KIND_EDGE: u8 = 2;
 
+/// States of `Renderer::part_hidden` for the current band.
+const UNTESTED: u8 = 0;
+const HIDDEN: u8 = 1;
+const SHOWN: u8 = 2;
+
+/// Visibility at the pixel centres of triangle `t` (id `id`) in visibility rows
+/// `ry0..ry1` of the band buffers (`wu` wide).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn raster_tri(
+    ids: &mut [u32],
+    depth: &mut [f32],
+    t: &RTri,
+    id: u32,
+    wu: usize,
+    ry0: i64,
+    ry1: i64,
+    avx2: bool,
+) {
+    let y_lo = (t.cb[2] as i64).max(ry0);
+    let y_hi = (t.cb[3] as i64).min(ry1 - 1);
+    let (x_lo, x_hi) = (t.cb[0] as i64, t.cb[1] as i64);
+    if y_lo > y_hi || x_lo > x_hi {
+        return;
+    }
+    let (fx, fy) = (t.fx.map(i64::from), t.fy.map(i64::from));
+    let mut ex = [0i64; 3];
+    let mut ey = [0i64; 3];
+    let mut row = [0i64; 3];
+    let (sx0, sy0) = (x_lo * ONE + HALF, y_lo * ONE + HALF);
+    for k in 0..3 {
+        let (a, c) = ((k + 1) % 3, (k + 2) % 3);
+        ex[k] = fx[c] - fx[a];
+        ey[k] = fy[c] - fy[a];
+        // Tie rule: an edge owns the samples exactly on it when it runs down the
+        // screen, or exactly horizontally toward -x.
+        let owns = ey[k] > 0 || (ey[k] == 0 && ex[k] < 0);
+        row[k] = ex[k] * (sy0 - fy[a]) - ey[k] * (sx0 - fx[a]) - (!owns) as i64;
+    }
+    let [dx, dy, d0] = t.d;
+    let xs = x_lo as f32 + 0.5 - t.x0;
+    let n = (x_hi - x_lo + 1) as usize;
+    // Within a small box the edge functions fit an i32 (|E| < 2 ext (ext + 256),
+    // also over the up to 7 lanes a vector span runs past the box).
+    let ext = (fx[0].max(fx[1]).max(fx[2]) - fx[0].min(fx[1]).min(fx[2]))
+        .max(fy[0].max(fy[1]).max(fy[2]) - fy[0].min(fy[1]).min(fy[2]));
+    let small = ext < 16_000 && n <= 64;
+    for y in y_lo..=y_hi {
+        let base = (y - ry0) as usize * wu + x_lo as usize;
+        let dyrow = d0 + dy * ((y as f32 + 0.5) - t.y0);
+        if small {
+            let e = row.map(|v| v as i32);
+            let step = ey.map(|v| (v * ONE) as i32);
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: only called with AVX2 present; `ids` and `depth` hold 8
+                // more elements than any row span reaches.
+                unsafe {
+                    simd::span_i32(
+                        &mut ids[base..base + n + 7],
+                        &mut depth[base..base + n + 7],
+                        n,
+                        id,
+                        e,
+                        step,
+                        (dyrow, dx, xs),
+                    )
+                };
+                for k in 0..3 {
+                    row[k] += ex[k] * ONE;
+                }
+                continue;
+            }
+            let _ = avx2; // only read on x86_64
+            span_i32(
+                &mut ids[base..base + n],
+                &mut depth[base..base + n],
+                id,
+                e,
+                step,
+                (dyrow, dx, xs),
+            );
+        } else {
+            span_i64(
+                &mut ids[base..base + n],
+                &mut depth[base..base + n],
+                id,
+                row,
+                ey.map(|v| v * ONE),
+                (dyrow, dx, xs),
+            );
+        }
+        for k in 0..3 {
+            row[k] += ex[k] * ONE;
+        }
+    }
+}
+
 /// Where set-up triangles go.
 struct Sink<'a> {
     rtris: &'a mut Vec<RTri>,
     stris: &'a mut Vec<STri>,
     topo: &'a mut Vec<Topo>,
+    /// Pixel boxes of the closed parts tested for occlusion.
+    boxes: &'a mut Vec<[i32; 4]>,
 }
 
 /// Near-plane clipping (Sutherland-Hodgman) of a triangle with a vertex behind it.
@@ -1453,6 +1541,7 @@ fn clip(
             w,
             h,
             Cull::None,
+            NONE,
         );
     }
 }
@@ -1467,6 +1556,7 @@ fn push_tri(
     w: u32,
     h: u32,
     cull: Cull,
+    part: u32,
 ) {
     let area =
         (v[1].fx - v[0].fx) * (v[2].fy - v[0].fy) - (v[1].fy - v[0].fy) * (v[2].fx - v[0].fx);
@@ -1528,7 +1618,17 @@ fn push_tri(
         zmax: iz[0].max(iz[1]).max(iz[2]),
         x0: px[0],
         y0: py[0],
+        part,
     });
+    if part != NONE {
+        let b = &mut sink.boxes[part as usize];
+        *b = [
+            b[0].min(pb[0] as i32),
+            b[1].max(pb[1] as i32),
+            b[2].min(pb[2] as i32),
+            b[3].max(pb[3] as i32),
+        ];
+    }
     sink.stris.push(STri {
         n0: wn[0].into(),
         nx: (e0 * a0 + e1 * a1).into(),

@@ -228,3 +228,44 @@ fn closed_parts_look_the_same_with_hidden_faces_skipped() {
         );
     }
 }
+
+/// A closed part behind an open surface is skipped where every pixel centre in its box is
+/// nearer, drawn where it shows: fully behind a wall, half behind it, and beside it.
+#[test]
+fn closed_parts_behind_other_surfaces() {
+    let opts = RenderOptions::new(96, 96);
+    let cam = Camera {
+        eye: Vec3::new(0.0, 0.0, 8.0),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        fov_y_deg: 40.0,
+    };
+    for shift in [0.0f32, 1.2, 4.0] {
+        let mut mesh = cube(true);
+        for p in &mut mesh.positions {
+            *p = *p * 0.6 + Vec3::new(shift, 0.0, -1.0);
+        }
+        // An open square wall (two triangles, facing the camera) in front of the cube.
+        let base = mesh.positions.len() as u32;
+        for p in [[-1.5f32, -1.5], [1.5, -1.5], [1.5, 1.5], [-1.5, 1.5]] {
+            mesh.positions.push(Vec3::new(p[0], p[1], 1.0));
+        }
+        for t in [[0, 1, 2], [0, 2, 3]] {
+            mesh.triangles.push(t.map(|i| base + i));
+            mesh.materials.push(oris_core::Material::Lips);
+        }
+        let fast = render(&mesh, &mesh.positions, &cam, &opts);
+        let reference = render_supersampled(&mesh, &mesh.positions, &cam, &opts);
+        let diffs: Vec<u8> = fast
+            .pixels()
+            .zip(reference.pixels())
+            .flat_map(|(p, q)| (0..3).map(move |k| p.0[k].abs_diff(q.0[k])))
+            .collect();
+        let max = *diffs.iter().max().unwrap();
+        let mean = diffs.iter().map(|&d| d as f64).sum::<f64>() / diffs.len() as f64;
+        assert!(
+            max <= 93 && mean < 0.1,
+            "shift {shift}: max {max}, mean {mean}"
+        );
+    }
+}
