@@ -1140,7 +1140,7 @@ impl Renderer {
             // Small boxes (most): read their flag bits directly; larger ones ask the tiles.
             let any = if x_hi - x_lo < 64 && y_hi - y_lo < 8 {
                 let mut any = 0u64;
-                for py in y_lo..=y_hi {
+                for py in y_lo..y_hi + 1 {
                     let lr = (py as u32 - y0) as usize;
                     any |= window(&flags[lr * words..][..words], x_lo, x_hi);
                 }
@@ -1151,7 +1151,7 @@ impl Renderer {
                     (y_hi as u32 - y0) as usize / 8,
                 );
                 let mut any = 0u64;
-                for ty in ty_lo..=ty_hi {
+                for ty in ty_lo..ty_hi + 1 {
                     any |= bits_in(&tiles[ty * tile_words..][..tile_words], x_lo / 8, x_hi / 8);
                 }
                 any
@@ -1162,7 +1162,7 @@ impl Renderer {
             // Columns x_lo..=x_hi in chunks of at most 64, as bit windows of each flag row.
             let mut prepared = false;
             let (ex, ey, ax, ay, omax) = edge_setup(t, s);
-            for py in y_lo..=y_hi {
+            for py in y_lo..y_hi + 1 {
                 let lr = (py as u32 - y0) as usize;
                 let fr = &flags[lr * words..][..words];
                 let mut c0 = x_lo;
@@ -1428,7 +1428,28 @@ fn raster_tri(
     let ext = (fx[0].max(fx[1]).max(fx[2]) - fx[0].min(fx[1]).min(fx[2]))
         .max(fy[0].max(fy[1]).max(fy[2]) - fy[0].min(fy[1]).min(fy[2]));
     let small = ext < 16_000 && n <= 64;
-    for y in y_lo..=y_hi {
+    #[cfg(target_arch = "x86_64")]
+    if small && avx2 {
+        let rows = (y_hi - y_lo + 1) as usize;
+        let first = (y_lo - ry0) as usize * wu + x_lo as usize;
+        let len = (rows - 1) * wu + n + 7;
+        // SAFETY: only called with AVX2 present; the band buffers hold 8 more elements
+        // than any row span reaches, so `first + len` is in range (checked by slicing).
+        unsafe {
+            simd::tri_i32(
+                &mut ids[first..first + len],
+                &mut depth[first..first + len],
+                (wu, rows, n, id),
+                row.map(|v| v as i32),
+                ey.map(|v| (v * ONE) as i32),
+                ex.map(|v| (v * ONE) as i32),
+                (d0, dx, dy, xs),
+                (y_lo, t.y0),
+            )
+        };
+        return;
+    }
+    for y in y_lo..y_hi + 1 {
         let base = (y - ry0) as usize * wu + x_lo as usize;
         let dyrow = d0 + dy * ((y as f32 + 0.5) - t.y0);
         if small {
@@ -1849,6 +1870,71 @@ fn snap(x: f32) -> i64 {
 #[cfg(target_arch = "x86_64")]
 mod simd {
     use std::arch::x86_64::*;
+
+    /// A whole small triangle box: `rows` spans of `n` pixels, `wu` apart, starting at
+    /// element 0 of `ids` and `depth` (which reach 7 past the last span). Edge functions
+    /// `e` at the first centre, stepping by `sx` a pixel and `sy` a row; the same
+    /// arithmetic as [`super::span_i32`] row by row.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub unsafe fn tri_i32(
+        ids: &mut [u32],
+        depth: &mut [f32],
+        (wu, rows, n, id): (usize, usize, usize, u32),
+        e: [i32; 3],
+        sx: [i32; 3],
+        sy: [i32; 3],
+        (d0, dx, dy, xs): (f32, f32, f32, f32),
+        (y_lo, y0): (i64, f32),
+    ) {
+        let need = (rows - 1) * wu + n.div_ceil(8) * 8;
+        assert!(rows >= 1 && ids.len() >= need && depth.len() >= need);
+        let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        let lanef = _mm256_cvtepi32_ps(lane);
+        let nv = _mm256_set1_epi32(n as i32);
+        let idv = _mm256_set1_epi32(id as i32);
+        let minus1 = _mm256_set1_epi32(-1);
+        let (dxv, xsv) = (_mm256_set1_ps(dx), _mm256_set1_ps(xs));
+        let step = |k: usize| _mm256_mullo_epi32(lane, _mm256_set1_epi32(sx[k]));
+        let (l0, l1, l2) = (step(0), step(1), step(2));
+        let step8 = |k: usize| _mm256_set1_epi32(sx[k].wrapping_mul(8));
+        let (s0, s1, s2) = (step8(0), step8(1), step8(2));
+        let mut e = e;
+        for r in 0..rows {
+            let dyrow = d0 + dy * (((y_lo + r as i64) as f32 + 0.5) - y0);
+            let dyv = _mm256_set1_ps(dyrow);
+            let mut e0 = _mm256_sub_epi32(_mm256_set1_epi32(e[0]), l0);
+            let mut e1 = _mm256_sub_epi32(_mm256_set1_epi32(e[1]), l1);
+            let mut e2 = _mm256_sub_epi32(_mm256_set1_epi32(e[2]), l2);
+            let pd0 = depth.as_mut_ptr().add(r * wu);
+            let pi0 = ids.as_mut_ptr().add(r * wu);
+            let mut c = 0;
+            while c < n {
+                let idx = _mm256_add_epi32(lane, _mm256_set1_epi32(c as i32));
+                let valid = _mm256_cmpgt_epi32(nv, idx);
+                let inside =
+                    _mm256_cmpgt_epi32(_mm256_or_si256(_mm256_or_si256(e0, e1), e2), minus1);
+                let fi = _mm256_add_ps(lanef, _mm256_set1_ps(c as f32));
+                let d = _mm256_add_ps(dyv, _mm256_mul_ps(dxv, _mm256_add_ps(xsv, fi)));
+                let pd = pd0.add(c);
+                let pi = pi0.add(c) as *mut __m256i;
+                let old_d = _mm256_loadu_ps(pd);
+                let old_i = _mm256_loadu_si256(pi);
+                let nearer = _mm256_castps_si256(_mm256_cmp_ps::<_CMP_GT_OQ>(d, old_d));
+                let win = _mm256_and_si256(_mm256_and_si256(valid, inside), nearer);
+                _mm256_storeu_ps(pd, _mm256_blendv_ps(old_d, d, _mm256_castsi256_ps(win)));
+                _mm256_storeu_si256(pi, _mm256_blendv_epi8(old_i, idv, win));
+                e0 = _mm256_sub_epi32(e0, s0);
+                e1 = _mm256_sub_epi32(e1, s1);
+                e2 = _mm256_sub_epi32(e2, s2);
+                c += 8;
+            }
+            for k in 0..3 {
+                e[k] = e[k].wrapping_add(sy[k]);
+            }
+        }
+    }
 
     /// [`super::differ`] for exactly 64 entries.
     #[target_feature(enable = "avx2")]
