@@ -351,6 +351,9 @@ impl Lanes {
     /// Light lanes `lo..hi` into `or`, `og`, `ob`, and with `index` also their sRGB
     /// table indices.
     fn shade(&mut self, lo: usize, hi: usize, index: bool) {
+        // Whole blocks of eight: the extra lanes hold stale but finite data, never read.
+        let hi = lo + (hi - lo).div_ceil(8) * 8;
+        self.reserve(hi);
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
         {
             if simd_avx2() {
