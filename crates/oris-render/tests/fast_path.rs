@@ -269,3 +269,67 @@ fn closed_parts_behind_other_surfaces() {
         );
     }
 }
+
+/// Odd sizes, every sample count up to the cap (and past it), and a camera inside the
+/// head (near-plane clipping, closed parts not skipped): close to the reference, no panic.
+#[test]
+fn odd_sizes_sample_counts_and_a_camera_inside_the_head() {
+    let s = setup();
+    let positions = posed(&s, &[("jaw", 0.5)]);
+    let cases = [
+        (1u32, 1u32, 3u32, View::Front),
+        (7, 3, 1, View::Profile),
+        (130, 67, 2, View::ThreeQuarter),
+        (97, 203, 4, View::Front),
+        (64, 64, 5, View::Profile),
+        (48, 40, 20, View::Front),
+    ];
+    for (w, h, ss, view) in cases {
+        let opts = RenderOptions {
+            supersample: ss,
+            ..RenderOptions::new(w, h)
+        };
+        let cam = Camera::preset(view, s.face.skin_bounds, opts.aspect());
+        let fast = render(&s.face.mesh, &positions, &cam, &opts);
+        assert_eq!((fast.width(), fast.height()), (w, h));
+        // The fast path caps the samples at 16 a side; compare with the same count.
+        let reference = render_supersampled(
+            &s.face.mesh,
+            &positions,
+            &cam,
+            &RenderOptions {
+                supersample: ss.min(16),
+                ..opts.clone()
+            },
+        );
+        let diffs: Vec<u8> = fast
+            .pixels()
+            .zip(reference.pixels())
+            .flat_map(|(p, q)| (0..3).map(move |k| p.0[k].abs_diff(q.0[k])))
+            .collect();
+        let mean = diffs.iter().map(|&d| d as f64).sum::<f64>() / diffs.len() as f64;
+        // A handful of pixels each holding a whole silhouette have no neighbours to
+        // reveal it: only the size is checked there.
+        if w >= 40 && h >= 40 {
+            assert!(mean < 1.0, "{w}x{h} ss{ss} {view}: mean {mean}");
+        }
+    }
+    // Inside the head, looking forward through the mouth.
+    let mouth = s.face.mesh.positions[s.face.tongue_tip as usize];
+    let cam = Camera {
+        eye: mouth - Vec3::new(0.0, 0.0, 1.5),
+        target: mouth + Vec3::new(0.0, 0.0, 5.0),
+        up: Vec3::Y,
+        fov_y_deg: 70.0,
+    };
+    let opts = RenderOptions::new(120, 90);
+    let fast = render(&s.face.mesh, &positions, &cam, &opts);
+    let reference = render_supersampled(&s.face.mesh, &positions, &cam, &opts);
+    let diffs: Vec<u8> = fast
+        .pixels()
+        .zip(reference.pixels())
+        .flat_map(|(p, q)| (0..3).map(move |k| p.0[k].abs_diff(q.0[k])))
+        .collect();
+    let mean = diffs.iter().map(|&d| d as f64).sum::<f64>() / diffs.len() as f64;
+    assert!(mean < 0.5, "inside the head: mean {mean}");
+}
