@@ -1321,6 +1321,12 @@ impl Renderer {
                                 }
                             }
                         }
+                        // Every sample on the centre's triangle: the centre's shading
+                        // (already in the row's lanes) is the one at the samples' centroid.
+                        if bg_count == 0 && groups.len() == 1 && groups[0].0 == ids[x] {
+                            kind[x] = KIND_DIRECT;
+                            continue;
+                        }
                         comps.push(Composite {
                             x: x as u32,
                             first: nc as u32,
