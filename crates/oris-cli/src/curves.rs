@@ -34,9 +34,9 @@ pub fn json(rig: &Rig, a: &Animation) -> String {
     );
     for (i, (t, p)) in a.times.iter().zip(&a.poses).enumerate() {
         let vals: Vec<String> = p.values.iter().map(|v| format!("{v:.6}")).collect();
-        let _ = write!(
+        let _ = writeln!(
             s,
-            "    {{\"time\": {t:.6}, \"values\": [{}]}}{}\n",
+            "    {{\"time\": {t:.6}, \"values\": [{}]}}{}",
             vals.join(", "),
             if i + 1 < a.poses.len() { "," } else { "" }
         );

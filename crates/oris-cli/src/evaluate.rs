@@ -368,7 +368,7 @@ fn model(
 fn write_matrix(
     classes: &[String],
     counts: &[Vec<usize>],
-    output: &PathBuf,
+    output: &std::path::Path,
     what: &str,
 ) -> Result<()> {
     let pct: Vec<Vec<f64>> = counts
