@@ -51,7 +51,19 @@ impl FaceArgs {
                     .and_then(|s| s.bind(&face, &name))
                     .map_err(|e| input_error(e.to_string()))?
             }
-            None => Rig::default_for(&face),
+            // the embedded rig names landmarks a user's face description may lack
+            None => RigSpec::parse(oris_core::rig::DEFAULT_RIG, "<embedded default rig>")
+                .and_then(|s| s.bind(&face, "the embedded default rig"))
+                .map_err(|e| {
+                    let desc = self
+                        .description
+                        .as_ref()
+                        .map(|d| d.display().to_string())
+                        .unwrap_or_default();
+                    input_error(format!(
+                        "{e} (the face description {desc} must name it, or give --rig)"
+                    ))
+                })?,
         };
         Ok((face, rig))
     }

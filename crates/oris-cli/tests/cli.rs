@@ -265,3 +265,87 @@ fn perceptual_evaluation_stimuli_scoring_and_model_observer() {
         assert!(diag > 50.0, "class row {line}");
     }
 }
+
+#[test]
+fn another_face_mesh_works_through_its_description_and_bad_ones_are_named() {
+    let shared = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data/mediapipe/canonical_face_model.obj");
+    assert!(
+        shared.exists(),
+        "{} is missing: the shared data must be beside the checkout",
+        shared.display()
+    );
+    let desc =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../oris-core/assets/mediapipe/face.toml");
+    let out = tmp("other_face.png");
+    let o = oris(&[
+        "pose",
+        "--face",
+        shared.to_str().unwrap(),
+        "--description",
+        desc.to_str().unwrap(),
+        "-m",
+        "jaw=0.6",
+        "--size",
+        "96x96",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(png_size(&out), (96, 96));
+    let o = oris(&[
+        "muscles",
+        "--face",
+        shared.to_str().unwrap(),
+        "--description",
+        desc.to_str().unwrap(),
+    ]);
+    assert!(o.status.success() && String::from_utf8_lossy(&o.stdout).contains("orbicularis_oris"));
+    // a description without a landmark the rig needs, and one naming a vertex the mesh lacks
+    let text = std::fs::read_to_string(&desc).unwrap();
+    let broken = tmp("no_corner.toml");
+    std::fs::write(&broken, text.replace("mouth_corner_left = 291\n", "")).unwrap();
+    let o = oris(&[
+        "pose",
+        "--face",
+        shared.to_str().unwrap(),
+        "--description",
+        broken.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("mouth_corner_left"), "{}", stderr(&o));
+    let far = tmp("far.toml");
+    std::fs::write(&far, text.replace("nose_tip = 1\n", "nose_tip = 4680\n")).unwrap();
+    let o = oris(&[
+        "pose",
+        "--face",
+        shared.to_str().unwrap(),
+        "--description",
+        far.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("far.toml")
+            && stderr(&o).contains("nose_tip")
+            && stderr(&o).contains("4680"),
+        "{}",
+        stderr(&o)
+    );
+    let obj = tmp("bad.obj");
+    std::fs::write(&obj, "v 0 0 0\nv 1 0 0\nf 1 2 3\n").unwrap();
+    let o = oris(&[
+        "pose",
+        "--face",
+        obj.to_str().unwrap(),
+        "--description",
+        desc.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("bad.obj:3"), "{}", stderr(&o));
+}

@@ -90,6 +90,10 @@ pub const REQUIRED_LANDMARKS: &[&str] = &[
     "lower_lip_inner_centre",
     "mouth_inner_corner_left",
     "mouth_inner_corner_right",
+    "mouth_corner_left",
+    "mouth_corner_right",
+    "upper_lip_outer_centre",
+    "lower_lip_outer_centre",
 ];
 
 /// The contours every face description must give.

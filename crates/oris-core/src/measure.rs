@@ -25,8 +25,9 @@ pub struct Measurements {
     pub lower_lip_to_upper_teeth: Vec3,
 }
 
+/// A landmark every face description has (`description::REQUIRED_LANDMARKS`).
 fn at(face: &Face, p: &[Vec3], name: &str) -> Vec3 {
-    p[face.landmark(name).unwrap_or(0) as usize]
+    p[face.landmark(name).expect("a required landmark") as usize]
 }
 
 pub fn measure(face: &Face, rig: &Rig, p: &[Vec3]) -> Measurements {
