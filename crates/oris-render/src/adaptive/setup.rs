@@ -1,0 +1,361 @@
+//! Stages 1-2: vertices to camera space with vertex normals, projection and snapping
+//! ([`Renderer::project`]), then triangle set-up into [`RTri`] (coverage), [`STri`]
+//! (shading) and [`Topo`] (edge test), with back-face culling of closed parts and
+//! near-plane clipping. Contract: only writes the renderer's per-frame vertex,
+//! triangle and part buffers; fixed-point rules match the reference rasterizer.
+
+use super::parts::Cull;
+use super::{RTri, Renderer, STri, Topo, HALF, NONE, ONE, SUB};
+use crate::camera::Camera;
+use glam::{Vec3, Vec3A};
+use oris_core::mesh::{Material, TriMesh};
+
+/// Triangles reaching farther than this many *samples* from the image are dropped
+/// (keeps every fine-grid edge function inside an i64), as in the reference.
+const GUARD_SAMPLES: f32 = (1u32 << 21) as f32;
+const CAVITY: u8 = Material::Cavity as u8;
+
+/// A vertex in camera space, projected when in front of the near plane.
+#[derive(Clone, Copy, Default)]
+pub(super) struct PVert {
+    /// Camera-space position and unit normal.
+    p: Vec3,
+    n: Vec3,
+    /// Snapped screen position (1/256 pixel) and 1/depth; valid when `ok`.
+    fx: i64,
+    fy: i64,
+    invz: f32,
+    /// In front of the near plane.
+    front: bool,
+    /// Projected inside the guard band.
+    ok: bool,
+}
+
+impl Renderer {
+    #[inline(never)]
+    pub(super) fn project(
+        &mut self,
+        positions: &[Vec3],
+        triangles: &[[u32; 3]],
+        camera: &Camera,
+        w: u32,
+        h: u32,
+        s: u32,
+    ) {
+        let basis = camera.basis();
+        let eye = camera.eye;
+        let near = -Camera::NEAR_CM;
+        let (cx, cy) = (w as f32 * 0.5, h as f32 * 0.5);
+        let f = camera.focal() * h as f32 * 0.5;
+        self.focal_px = f;
+        let guard = GUARD_SAMPLES / s as f32;
+        self.verts.clear();
+        self.verts.extend(positions.iter().map(|&q| {
+            let q = q - eye;
+            let p = Vec3::new(q.dot(basis.right), q.dot(basis.up), q.dot(basis.back));
+            PVert {
+                p,
+                front: p.z <= near,
+                ..PVert::default()
+            }
+        }));
+        // Vertex normals: area-weighted face normals, in camera space directly; and six
+        // times the signed volume of each closed part (a . ((b - a) x (c - a)) summed).
+        let parts = &self.parts;
+        let closed = parts.closed.len();
+        self.part_volume.clear();
+        self.part_volume.resize(closed, 0.0);
+        for (t, tri) in triangles.iter().enumerate() {
+            let [a, b, c] = tri.map(|i| self.verts[i as usize].p);
+            let fnorm = (b - a).cross(c - a);
+            for &i in tri {
+                self.verts[i as usize].n += fnorm;
+            }
+            let part = parts.tri_part[t] as usize;
+            if part < closed {
+                self.part_volume[part] += a.dot(fnorm);
+            }
+        }
+        // A closed part entirely in front of the near plane (so the eye is outside it)
+        // shows only the faces turned outward: the others are hidden behind them.
+        self.part_max_z.clear();
+        self.part_max_z.resize(closed, f32::NEG_INFINITY);
+        for (v, &part) in self.verts.iter().zip(&parts.vertex_part) {
+            if (part as usize) < closed {
+                let z = &mut self.part_max_z[part as usize];
+                *z = z.max(v.p.z);
+            }
+        }
+        self.part_near.clear();
+        self.part_near.extend(self.part_max_z.iter().map(|&z| {
+            if z < 0.0 {
+                -1.0 / z
+            } else {
+                f32::INFINITY
+            }
+        }));
+        self.part_cull.clear();
+        self.part_cull
+            .extend(
+                self.part_volume
+                    .iter()
+                    .zip(&self.part_max_z)
+                    .map(|(&vol, &z)| match () {
+                        _ if z > near => Cull::None,
+                        _ if vol > 0.0 => Cull::Back,
+                        _ if vol < 0.0 => Cull::Front,
+                        _ => Cull::None,
+                    }),
+            );
+        for v in &mut self.verts {
+            v.n = v.n.normalize_or_zero();
+            if v.front {
+                let iz = 1.0 / -v.p.z;
+                let x = cx + v.p.x * iz * f;
+                let y = cy - v.p.y * iz * f;
+                if x.abs() < guard && y.abs() < guard && iz.is_finite() {
+                    v.fx = snap(x);
+                    v.fy = snap(y);
+                    v.invz = iz;
+                    v.ok = true;
+                }
+            }
+        }
+    }
+
+    #[inline(never)]
+    pub(super) fn setup(&mut self, mesh: &TriMesh, w: u32, h: u32, s: u32) {
+        self.rtris.clear();
+        self.stris.clear();
+        self.topo.clear();
+        let closed = self.parts.closed.len();
+        let Renderer {
+            verts,
+            rtris,
+            stris,
+            topo,
+            parts,
+            part_cull,
+            part_box,
+            focal_px,
+            ..
+        } = self;
+        part_box.clear();
+        part_box.resize(closed, [i32::MAX, i32::MIN, i32::MAX, i32::MIN]);
+        let mut sink = Sink {
+            rtris,
+            stris,
+            topo,
+            boxes: part_box,
+        };
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            let v = tri.map(|i| &verts[i as usize]);
+            let mat = mesh.materials.get(t).copied().unwrap_or(Material::Skin) as u8;
+            if v[0].front && v[1].front && v[2].front {
+                if v[0].ok && v[1].ok && v[2].ok {
+                    let part = parts.tri_part[t] as usize;
+                    let cull = if part < closed {
+                        part_cull[part]
+                    } else {
+                        Cull::None
+                    };
+                    // Parts seen from outside are also tested for occlusion by band.
+                    let group = if cull != Cull::None {
+                        part as u32
+                    } else {
+                        NONE
+                    };
+                    push_tri(&mut sink, v, *tri, mat, w, h, cull, group);
+                }
+                continue;
+            }
+            if !(v[0].front || v[1].front || v[2].front) {
+                continue;
+            }
+            clip(&mut sink, v.map(|p| *p), *tri, mat, (w, h, s, *focal_px));
+        }
+        // A spare entry the shading loop reads for background pixels (never shown).
+        self.stris.push(STri {
+            n0: Vec3A::Z,
+            nx: Vec3A::ZERO,
+            ny: Vec3A::ZERO,
+            x0: 0.0,
+            y0: 0.0,
+            look: 0,
+        });
+    }
+}
+
+/// Where set-up triangles go.
+struct Sink<'a> {
+    rtris: &'a mut Vec<RTri>,
+    stris: &'a mut Vec<STri>,
+    topo: &'a mut Vec<Topo>,
+    /// Pixel boxes of the closed parts tested for occlusion.
+    boxes: &'a mut Vec<[i32; 4]>,
+}
+
+/// Near-plane clipping (Sutherland-Hodgman) of a triangle with a vertex behind it.
+#[cold]
+fn clip(
+    sink: &mut Sink,
+    v: [PVert; 3],
+    tri: [u32; 3],
+    mat: u8,
+    (w, h, s, f): (u32, u32, u32, f32),
+) {
+    let near = -Camera::NEAR_CM;
+    let mut poly = [PVert::default(); 4];
+    let mut n = 0;
+    for k in 0..3 {
+        let (a, b) = (v[k], v[(k + 1) % 3]);
+        if a.front {
+            poly[n] = a;
+            n += 1;
+        }
+        if a.front != b.front {
+            let t = (near - a.p.z) / (b.p.z - a.p.z);
+            poly[n] = PVert {
+                p: a.p.lerp(b.p, t),
+                n: a.n.lerp(b.n, t),
+                front: true,
+                ..PVert::default()
+            };
+            n += 1;
+        }
+    }
+    // Project the clipped polygon's vertices as `project` does.
+    let (cx, cy) = (w as f32 * 0.5, h as f32 * 0.5);
+    let guard = GUARD_SAMPLES / s as f32;
+    for q in &mut poly[..n] {
+        let iz = 1.0 / -q.p.z;
+        let x = cx + q.p.x * iz * f;
+        let y = cy - q.p.y * iz * f;
+        if !(x.abs() < guard && y.abs() < guard && iz.is_finite()) {
+            return;
+        }
+        q.fx = snap(x);
+        q.fy = snap(y);
+        q.invz = iz;
+        q.ok = true;
+    }
+    for k in 1..n.saturating_sub(1) {
+        push_tri(
+            sink,
+            [&poly[0], &poly[k], &poly[k + 1]],
+            tri,
+            mat,
+            w,
+            h,
+            Cull::None,
+            NONE,
+        );
+    }
+}
+
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn push_tri(
+    sink: &mut Sink,
+    mut v: [&PVert; 3],
+    src: [u32; 3],
+    mat: u8,
+    w: u32,
+    h: u32,
+    cull: Cull,
+    part: u32,
+) {
+    let area =
+        (v[1].fx - v[0].fx) * (v[2].fy - v[0].fy) - (v[1].fy - v[0].fy) * (v[2].fx - v[0].fx);
+    if area == 0 {
+        return;
+    }
+    // Screen y points down: counter-clockwise as seen (the front) is a negative area.
+    let back = area > 0;
+    if (back && cull == Cull::Back) || (!back && cull == Cull::Front) {
+        return;
+    }
+    if !back {
+        v.swap(1, 2);
+    }
+    let fx = [v[0].fx, v[1].fx, v[2].fx];
+    let fy = [v[0].fy, v[1].fy, v[2].fy];
+    let (x_min, x_max) = (fx[0].min(fx[1]).min(fx[2]), fx[0].max(fx[1]).max(fx[2]));
+    let (y_min, y_max) = (fy[0].min(fy[1]).min(fy[2]), fy[0].max(fy[1]).max(fy[2]));
+    let pb = [
+        x_min.div_euclid(ONE).max(0),
+        x_max.div_euclid(ONE).min(w as i64 - 1),
+        y_min.div_euclid(ONE).max(0),
+        y_max.div_euclid(ONE).min(h as i64 - 1),
+    ];
+    if pb[0] > pb[1] || pb[2] > pb[3] {
+        return;
+    }
+    let first = |lo: i64| (lo - HALF + ONE - 1).div_euclid(ONE).max(0);
+    let last = |hi: i64, size: u32| (hi - HALF).div_euclid(ONE).min(size as i64 - 1);
+    let cb = [
+        first(x_min) as i32,
+        last(x_max, w) as i32,
+        first(y_min) as i32,
+        last(y_max, h) as i32,
+    ];
+    let area = area.abs() as f32;
+    let px = fx.map(|x| x as f32 / SUB);
+    let py = fy.map(|y| y as f32 / SUB);
+    let sc = SUB * SUB / area;
+    // Barycentric planes of vertices 0 and 1 relative to vertex 0 (l0 = 1, l1 = 0 there).
+    let (a0, b0) = (-(py[2] - py[1]) * sc, (px[2] - px[1]) * sc);
+    let (a1, b1) = (-(py[0] - py[2]) * sc, (px[0] - px[2]) * sc);
+    let iz = [v[0].invz, v[1].invz, v[2].invz];
+    let d = [
+        a0 * iz[0] + a1 * iz[1] - (a0 + a1) * iz[2],
+        b0 * iz[0] + b1 * iz[1] - (b0 + b1) * iz[2],
+        iz[0],
+    ];
+    let sign = if back { -1.0 } else { 1.0 };
+    let wn = [0, 1, 2].map(|k| v[k].n * (iz[k] * sign));
+    let (e0, e1) = (wn[0] - wn[2], wn[1] - wn[2]);
+    let look = if back { CAVITY } else { mat };
+    sink.rtris.push(RTri {
+        fx: fx.map(|v| v as i32),
+        fy: fy.map(|v| v as i32),
+        cb,
+        pb: pb.map(|b| b as i32),
+        d,
+        zmax: iz[0].max(iz[1]).max(iz[2]),
+        x0: px[0],
+        y0: py[0],
+        part,
+    });
+    if part != NONE {
+        let b = &mut sink.boxes[part as usize];
+        *b = [
+            b[0].min(pb[0] as i32),
+            b[1].max(pb[1] as i32),
+            b[2].min(pb[2] as i32),
+            b[3].max(pb[3] as i32),
+        ];
+    }
+    sink.stris.push(STri {
+        n0: wn[0].into(),
+        nx: (e0 * a0 + e1 * a1).into(),
+        ny: (e0 * b0 + e1 * b1).into(),
+        x0: px[0],
+        y0: py[0],
+        look,
+    });
+    sink.topo.push(Topo { v: src, look });
+}
+
+/// Round to the 1/256-pixel grid, half away from zero (`f32::round` without the libm
+/// call; exact, since every f32 inside the guard band plus 0.5 is exact in f64).
+#[inline]
+pub(super) fn snap(x: f32) -> i64 {
+    let v = x as f64 * SUB as f64;
+    let r = (v.abs() + 0.5) as i64;
+    if v < 0.0 {
+        -r
+    } else {
+        r
+    }
+}

@@ -1,0 +1,428 @@
+//! Stage 6: gathering a row's normals and look constants into flat lanes ([`Lanes`]),
+//! branch-free Blinn-Phong over them ([`light`], vectorised; no fused multiply-add so
+//! every width gives the same bits), compositing the flagged pixels from their sample
+//! groups, and sRGB encoding ([`Renderer::shade_band`]). Contract: writes every byte of
+//! the band's output rows.
+
+use super::{simd_avx2, Band, Renderer, STri, NONE};
+use crate::shade::{self, Encoder, Prepared};
+use glam::{Vec3, Vec3A};
+use std::sync::OnceLock;
+
+/// Shading inputs and outputs as flat arrays (structure of arrays) so the lighting loop
+/// vectorises: the unnormalised normal and the look's constants in, linear RGB and the
+/// sRGB table indices out. Used indexed by column for a row's pixels, and packed for
+/// the sample groups of its flagged pixels.
+#[derive(Default)]
+pub(super) struct Lanes {
+    nx: Vec<f32>,
+    ny: Vec<f32>,
+    nz: Vec<f32>,
+    br: Vec<f32>,
+    bg: Vec<f32>,
+    bb: Vec<f32>,
+    spec: Vec<f32>,
+    shin: Vec<f32>,
+    lit: Vec<f32>,
+    or: Vec<f32>,
+    og: Vec<f32>,
+    ob: Vec<f32>,
+    ir: Vec<u32>,
+    ig: Vec<u32>,
+    ib: Vec<u32>,
+}
+
+/// Lanes `0..len` of every input array (all exactly `len` long).
+struct LaneInputs<'a> {
+    len: usize,
+    nx: &'a mut [f32],
+    ny: &'a mut [f32],
+    nz: &'a mut [f32],
+    br: &'a mut [f32],
+    bg: &'a mut [f32],
+    bb: &'a mut [f32],
+    spec: &'a mut [f32],
+    shin: &'a mut [f32],
+    lit: &'a mut [f32],
+}
+
+impl LaneInputs<'_> {
+    #[inline(always)]
+    fn set(&mut self, i: usize, n: Vec3A, m: &Prepared) {
+        assert!(i < self.len, "lane out of range");
+        // SAFETY: every array is exactly `len` long (built by `Lanes::slices`), and
+        // i < len was checked once for all nine.
+        unsafe {
+            *self.nx.get_unchecked_mut(i) = n.x;
+            *self.ny.get_unchecked_mut(i) = n.y;
+            *self.nz.get_unchecked_mut(i) = n.z;
+            *self.br.get_unchecked_mut(i) = m.base.x;
+            *self.bg.get_unchecked_mut(i) = m.base.y;
+            *self.bb.get_unchecked_mut(i) = m.base.z;
+            *self.spec.get_unchecked_mut(i) = m.specular;
+            *self.shin.get_unchecked_mut(i) = m.shininess;
+            *self.lit.get_unchecked_mut(i) = m.lighting;
+        }
+    }
+}
+
+impl Lanes {
+    /// Make room for `n` lanes.
+    fn reserve(&mut self, n: usize) {
+        if self.nx.len() >= n {
+            return;
+        }
+        let n = n.next_power_of_two();
+        for v in [
+            &mut self.nx,
+            &mut self.ny,
+            &mut self.nz,
+            &mut self.br,
+            &mut self.bg,
+            &mut self.bb,
+            &mut self.spec,
+            &mut self.shin,
+            &mut self.lit,
+            &mut self.or,
+            &mut self.og,
+            &mut self.ob,
+        ] {
+            v.resize(n, 0.0);
+        }
+        for v in [&mut self.ir, &mut self.ig, &mut self.ib] {
+            v.resize(n, 0);
+        }
+    }
+
+    /// The input arrays, for writing lanes in a loop without reloading the vectors.
+    fn slices(&mut self, n: usize) -> LaneInputs<'_> {
+        LaneInputs {
+            len: n,
+            nx: &mut self.nx[..n],
+            ny: &mut self.ny[..n],
+            nz: &mut self.nz[..n],
+            br: &mut self.br[..n],
+            bg: &mut self.bg[..n],
+            bb: &mut self.bb[..n],
+            spec: &mut self.spec[..n],
+            shin: &mut self.shin[..n],
+            lit: &mut self.lit[..n],
+        }
+    }
+
+    /// Light lanes `lo..hi` into `or`, `og`, `ob`, and with `index` also their sRGB
+    /// table indices.
+    fn shade(&mut self, lo: usize, hi: usize, index: bool) {
+        // Whole blocks of eight: the extra lanes hold stale but finite data, never read.
+        let hi = lo + (hi - lo).div_ceil(8) * 8;
+        self.reserve(hi);
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        {
+            if simd_avx2() {
+                // SAFETY: the CPU has AVX2 (checked by `simd_avx2`).
+                unsafe { self.shade_avx2(lo, hi, index) };
+                return;
+            }
+        }
+        self.shade_impl(lo, hi, index);
+    }
+
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    #[target_feature(enable = "avx2")]
+    unsafe fn shade_avx2(&mut self, lo: usize, hi: usize, index: bool) {
+        self.shade_impl(lo, hi, index);
+    }
+
+    #[inline(always)]
+    fn shade_impl(&mut self, lo: usize, hi: usize, index: bool) {
+        let r = lo..hi;
+        light(
+            [
+                &self.nx[r.clone()],
+                &self.ny[r.clone()],
+                &self.nz[r.clone()],
+            ],
+            [
+                &self.br[r.clone()],
+                &self.bg[r.clone()],
+                &self.bb[r.clone()],
+            ],
+            [
+                &self.spec[r.clone()],
+                &self.shin[r.clone()],
+                &self.lit[r.clone()],
+            ],
+            [
+                &mut self.or[r.clone()],
+                &mut self.og[r.clone()],
+                &mut self.ob[r.clone()],
+            ],
+        );
+        if index {
+            for (o, i) in [
+                (&self.or[r.clone()], &mut self.ir[r.clone()]),
+                (&self.og[r.clone()], &mut self.ig[r.clone()]),
+                (&self.ob[r.clone()], &mut self.ib[r.clone()]),
+            ] {
+                for (o, i) in o.iter().zip(i.iter_mut()) {
+                    *i = Encoder::index(*o);
+                }
+            }
+        }
+    }
+}
+
+/// Blinn-Phong of [`shade::shade`] over flat arrays (unnormalised normals, base colours,
+/// specular strength, shininess and lighting weight in; linear RGB out), branch-free so
+/// it vectorises: the same lights, hemispherical ambient, Schlick highlights and lighting
+/// blend; a zero normal counts as facing the viewer. Each lane is plain IEEE single
+/// precision without fused multiply-add, so every vector width gives the same bits.
+#[inline(always)]
+fn light(n: [&[f32]; 3], base: [&[f32]; 3], m: [&[f32]; 3], out: [&mut [f32]; 3]) {
+    let lights = shade::lights();
+    let halves = shade::half_vectors(&lights, shade::VIEWER);
+    let (l1, l2) = (lights[0].dir, lights[1].dir);
+    let (c1, c2) = (lights[0].color, lights[1].color);
+    let (h1, h2) = (halves[0], halves[1]);
+    let ag = shade::AMBIENT_GROUND;
+    let asky = shade::AMBIENT_SKY - shade::AMBIENT_GROUND;
+    let [nx, ny, nz] = n;
+    let [br, bg, bb] = base;
+    let [sp, sh, lt] = m;
+    let [or, og, ob] = out;
+    let len = nx.len();
+    let (ny, nz, br, bg, bb) = (&ny[..len], &nz[..len], &br[..len], &bg[..len], &bb[..len]);
+    let (sp, sh, lt) = (&sp[..len], &sh[..len], &lt[..len]);
+    let (or, og, ob) = (&mut or[..len], &mut og[..len], &mut ob[..len]);
+    for i in 0..len {
+        let (x, y, z) = (nx[i], ny[i], nz[i]);
+        let l2n = x * x + y * y + z * z;
+        let ok = l2n > 1e-30 && l2n < f32::INFINITY;
+        let inv = 1.0 / l2n.sqrt();
+        let (x, y, z) = if ok {
+            (x * inv, y * inv, z * inv)
+        } else {
+            (0.0, 0.0, 1.0)
+        };
+        let amb = ag + asky * (0.5 + 0.5 * y);
+        let ndl1 = x * l1.x + y * l1.y + z * l1.z;
+        let ndl2 = x * l2.x + y * l2.y + z * l2.z;
+        let d1 = ndl1.max(0.0);
+        let d2 = ndl2.max(0.0);
+        let ndh1 = (x * h1.x + y * h1.y + z * h1.z).max(0.0);
+        let ndh2 = (x * h2.x + y * h2.y + z * h2.z).max(0.0);
+        // Schlick's x / (n - n x + x) for both lights through one division.
+        let s = sh[i];
+        let q1 = s - s * ndh1 + ndh1;
+        let q2 = s - s * ndh2 + ndh2;
+        let rq = sp[i] / (q1 * q2);
+        let s1 = if ndl1 > 0.0 { ndh1 * q2 * rq } else { 0.0 };
+        let s2 = if ndl2 > 0.0 { ndh2 * q1 * rq } else { 0.0 };
+        let k = lt[i];
+        let kb = 1.0 - k;
+        let dr = amb + c1.x * d1 + c2.x * d2;
+        let dg = amb + c1.y * d1 + c2.y * d2;
+        let db = amb + c1.z * d1 + c2.z * d2;
+        let sr = c1.x * s1 + c2.x * s2;
+        let sg = c1.y * s1 + c2.y * s2;
+        let sb = c1.z * s1 + c2.z * s2;
+        or[i] = br[i] * kb + (br[i] * dr + sr) * k;
+        og[i] = bg[i] * kb + (bg[i] * dg + sg) * k;
+        ob[i] = bb[i] * kb + (bb[i] * db + sb) * k;
+    }
+}
+
+fn encoder() -> &'static Encoder {
+    static ENC: OnceLock<Encoder> = OnceLock::new();
+    ENC.get_or_init(Encoder::new)
+}
+
+/// A flagged pixel of the current row: its column, its sample groups (lanes
+/// `first..first + count` of the packed requests) and the background's weight.
+#[derive(Clone, Copy)]
+pub(super) struct Composite {
+    x: u32,
+    first: u32,
+    count: u32,
+    bg: f32,
+}
+
+impl Renderer {
+    /// Shade and write the band's output rows (`band_out` holds exactly those rows).
+    #[inline(never)]
+    pub(super) fn shade_band(
+        &mut self,
+        band: &Band,
+        looks: &[Prepared; 9],
+        bg_lin: Vec3,
+        band_out: &mut [u8],
+    ) {
+        let (wu, s, words) = (band.w, band.s as usize, self.words);
+        let (x0, x1) = (band.x0, band.x1);
+        let s2 = s * s;
+        let inv_s2 = 1.0 / s2 as f32;
+        let offs: [f32; 16] = std::array::from_fn(|i| (i as f32 + 0.5) / s as f32);
+        let enc = encoder();
+        // Sixteen entries so a look index masked with 15 needs no bounds check.
+        let looks16: [Prepared; 16] = std::array::from_fn(|i| looks[i.min(8)]);
+        self.row.reserve(wu);
+        self.kind.resize(wu, KIND_BG);
+        let Renderer {
+            ids,
+            flags,
+            slot,
+            sub_ids,
+            stris,
+            row,
+            kind,
+            comp,
+            comp_w,
+            comps,
+            groups,
+            bg_row,
+            ..
+        } = self;
+        let stris = &stris[..];
+        for r in band.y0..band.y1 {
+            let lr = (r - band.y0) as usize;
+            let ids = &ids[(r - band.ry0) as usize * wu..][..wu];
+            let fr = &flags[lr * words..][..words];
+            let out = &mut band_out[lr * wu * 3..][..wu * 3];
+            // This row's covered columns (or flagged ones): the rest is background.
+            let flagged = |x: usize| s > 1 && (fr[x / 64] >> (x % 64)) & 1 != 0;
+            let (mut lo, mut hi) = (x0, x1);
+            while lo < hi && ids[lo] == NONE && !flagged(lo) {
+                lo += 1;
+            }
+            while hi > lo && ids[hi - 1] == NONE && !flagged(hi - 1) {
+                hi -= 1;
+            }
+            let (x0, x1) = (lo, hi);
+            out[..x0 * 3].copy_from_slice(&bg_row[..x0 * 3]);
+            out[x1 * 3..].copy_from_slice(&bg_row[x1 * 3..]);
+            comp_w.clear();
+            comps.clear();
+            let yc = r as f32 + 0.5;
+            let mut nc = 0usize;
+            {
+                let mut lanes = row.slices(wu);
+                let kind = &mut kind[..wu];
+                kind[x0..x1].fill(KIND_BG);
+                // Every pixel branch-free (the background reads the spare last entry),
+                // then the flagged ones of each 64-column flag word redone from their
+                // samples.
+                let spare = stris.len() - 1;
+                for x in x0..x1 {
+                    let id = ids[x];
+                    let t = &stris[(id as usize).min(spare)];
+                    let m = &looks16[t.look as usize & 15];
+                    lanes.set(x, normal_at(t, x as f32 + 0.5, yc), m);
+                    kind[x] = if id != NONE { KIND_DIRECT } else { KIND_BG };
+                }
+                let row_flags: usize = fr.iter().map(|w| w.count_ones() as usize).sum();
+                comp.reserve(row_flags * s2);
+                let mut cl = comp.slices(row_flags * s2);
+                let mut k = if s > 1 { x0 / 64 } else { words };
+                while k < words && k * 64 < x1 {
+                    let mut word = fr[k];
+                    k += 1;
+                    while word != 0 {
+                        let x = (k - 1) * 64 + word.trailing_zeros() as usize;
+                        word &= word - 1;
+                        kind[x] = KIND_EDGE;
+                        let sl = slot[lr * wu + x] as usize;
+                        let sub = &sub_ids[sl * s2..][..s2];
+                        groups.clear();
+                        let mut bg_count = 0u32;
+                        for (j, sub_row) in sub.chunks_exact(s).enumerate() {
+                            let py = r as f32 + offs[j];
+                            for (i, &sid) in sub_row.iter().enumerate() {
+                                if sid == NONE {
+                                    bg_count += 1;
+                                    continue;
+                                }
+                                let px = x as f32 + offs[i];
+                                match groups.iter_mut().find(|g| g.0 == sid) {
+                                    Some(g) => {
+                                        g.1 += 1;
+                                        g.2 += px;
+                                        g.3 += py;
+                                    }
+                                    None => groups.push((sid, 1, px, py)),
+                                }
+                            }
+                        }
+                        // Every sample on the centre's triangle: the centre's shading
+                        // (already in the row's lanes) is the one at the samples' centroid.
+                        if bg_count == 0 && groups.len() == 1 && groups[0].0 == ids[x] {
+                            kind[x] = KIND_DIRECT;
+                            continue;
+                        }
+                        comps.push(Composite {
+                            x: x as u32,
+                            first: nc as u32,
+                            count: groups.len() as u32,
+                            bg: bg_count as f32 * inv_s2,
+                        });
+                        for &(gid, n, sx, sy) in groups.iter() {
+                            let k = 1.0 / n as f32;
+                            let t = &stris[gid as usize];
+                            cl.set(nc, normal_at(t, sx * k, sy * k), &looks[t.look as usize]);
+                            comp_w.push(n as f32 * inv_s2);
+                            nc += 1;
+                        }
+                    }
+                }
+            }
+            row.shade(x0, x1, true);
+            let table = enc.table();
+            let (ir, ig, ib) = (&row.ir[..wu], &row.ig[..wu], &row.ib[..wu]);
+            let kind = &kind[..wu];
+            // Branch-free: flagged pixels are overwritten below, and the lanes of
+            // background pixels hold valid (unused) indices.
+            let bgc = [bg_row[0], bg_row[1], bg_row[2]];
+            let mask = shade::TABLE_LEN - 1;
+            let pixels = out[x0 * 3..x1 * 3].chunks_exact_mut(3);
+            let lanes = kind[x0..x1]
+                .iter()
+                .zip(&ir[x0..x1])
+                .zip(&ig[x0..x1])
+                .zip(&ib[x0..x1]);
+            for (o, (((&k, &r), &g), &b)) in pixels.zip(lanes) {
+                let lit = k != KIND_BG;
+                let c = [
+                    table[r as usize & mask],
+                    table[g as usize & mask],
+                    table[b as usize & mask],
+                ];
+                o[0] = if lit { c[0] } else { bgc[0] };
+                o[1] = if lit { c[1] } else { bgc[1] };
+                o[2] = if lit { c[2] } else { bgc[2] };
+            }
+            if nc > 0 {
+                comp.shade(0, nc, false);
+            }
+            for p in comps.iter() {
+                let mut acc = bg_lin * p.bg;
+                let lanes = p.first as usize..(p.first + p.count) as usize;
+                for (j, &wt) in lanes.clone().zip(&comp_w[lanes]) {
+                    acc += Vec3::new(comp.or[j], comp.og[j], comp.ob[j]) * wt;
+                }
+                let o = &mut out[p.x as usize * 3..p.x as usize * 3 + 3];
+                o[0] = enc.encode(acc.x);
+                o[1] = enc.encode(acc.y);
+                o[2] = enc.encode(acc.z);
+            }
+        }
+    }
+}
+
+const KIND_BG: u8 = 0;
+const KIND_DIRECT: u8 = 1;
+const KIND_EDGE: u8 = 2;
+
+/// The (unnormalised, perspective-weighted) normal of `t` at pixel position (x, y).
+#[inline(always)]
+fn normal_at(t: &STri, x: f32, y: f32) -> Vec3A {
+    t.n0 + t.nx * (x - t.x0) + t.ny * (y - t.y0)
+}
