@@ -251,7 +251,7 @@ fn track_file(path: &Path, lib: &PostureLibrary) -> Result<Vec<EmotionTrack>> {
     let f: TrackFile = toml::from_str(&text).map_err(|e| {
         input_error(format!(
             "{name}: {}",
-            oris_core::rig::toml_message(&text, &e)
+            oris_core::datafile::toml_message(&text, &e)
         ))
     })?;
     f.track

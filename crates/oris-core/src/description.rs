@@ -122,7 +122,7 @@ impl FaceDescription {
     ) -> Result<FaceDescription, DescriptionError> {
         let d: FaceDescription = toml::from_str(text).map_err(|e| DescriptionError::Toml {
             source_name: source_name.to_string(),
-            message: crate::rig::toml_message(text, &e),
+            message: crate::datafile::toml_message(text, &e),
         })?;
         let invalid = |reason: String| DescriptionError::Invalid {
             source_name: source_name.to_string(),

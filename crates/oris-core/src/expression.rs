@@ -22,20 +22,7 @@ pub struct Posture {
     pub values: BTreeMap<String, f32>,
 }
 
-#[derive(Debug, thiserror::Error, PartialEq)]
-pub enum PostureError {
-    #[error("{source_name}: {message}")]
-    Syntax {
-        source_name: String,
-        message: String,
-    },
-    #[error("{source_name}: {what}: {reason}")]
-    Invalid {
-        source_name: String,
-        what: String,
-        reason: String,
-    },
-}
+pub use crate::datafile::DataFileError as PostureError;
 
 impl Posture {
     pub fn add(&mut self, name: &str, value: f32) {
@@ -191,7 +178,7 @@ pub struct Expressions {
 fn syntax(source: &str, text: &str, e: toml::de::Error) -> PostureError {
     PostureError::Syntax {
         source_name: source.to_string(),
-        message: crate::rig::toml_message(text, &e),
+        message: crate::datafile::toml_message(text, &e),
     }
 }
 

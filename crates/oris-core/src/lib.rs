@@ -7,6 +7,7 @@
 //! deformed vertex positions. Nothing here knows about images, files on disk or the command
 //! line.
 
+pub mod datafile;
 pub mod description;
 pub mod expression;
 pub mod eye;

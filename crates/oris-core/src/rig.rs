@@ -132,32 +132,7 @@ fn one() -> f32 {
     1.0
 }
 
-#[derive(Debug, thiserror::Error)]
-pub enum RigError {
-    #[error("{source_name}: {message}")]
-    Syntax {
-        source_name: String,
-        message: String,
-    },
-    #[error("{source_name}: {what}: {reason}")]
-    Invalid {
-        source_name: String,
-        what: String,
-        reason: String,
-    },
-}
-
-/// Render a TOML error as "line N: reason".
-pub fn toml_message(text: &str, e: &toml::de::Error) -> String {
-    let reason = e.message().trim().to_string();
-    match e.span() {
-        Some(span) => {
-            let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
-            format!("line {line}: {reason}")
-        }
-        None => reason,
-    }
-}
+pub use crate::datafile::{toml_message, DataFileError as RigError};
 
 /// What kind of function a control drives, with its index in the rig's lists.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -90,7 +90,7 @@ impl Visemes {
     pub fn add(&mut self, text: &str, source: &str) -> Result<(), PostureError> {
         let f: VisemeFile = toml::from_str(text).map_err(|e| PostureError::Syntax {
             source_name: source.into(),
-            message: crate::rig::toml_message(text, &e),
+            message: crate::datafile::toml_message(text, &e),
         })?;
         for (code, value) in f.viseme {
             let invalid = |reason: String| PostureError::Invalid {
