@@ -50,9 +50,14 @@ pub fn run(a: SheetArgs) -> Result<()> {
     let (face, rig) = a.face.load()?;
     let lib = a.library.load(&rig)?;
     let neutral = Pose::neutral(&rig);
+    // the tongue is only seen with the mouth open: its tiles open the jaw halfway
+    let jaw = rig.control("jaw");
     let with = |i: usize, v: f32| {
         let mut p = neutral.clone();
         p.values[i] = v;
+        if let (ControlKind::Tongue(_), Some(j)) = (rig.controls[i].kind, jaw) {
+            p.values[j] = 0.5;
+        }
         p
     };
     let mut poses: Vec<(String, Pose)> = vec![];

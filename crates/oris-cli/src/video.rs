@@ -65,7 +65,7 @@ pub struct Job<'a> {
 }
 
 pub fn write(out: &Path, anim: &Animation, job: &Job) -> Result<Split> {
-    let Job {
+    let &Job {
         face,
         rig,
         field,
@@ -74,18 +74,8 @@ pub fn write(out: &Path, anim: &Animation, job: &Job) -> Result<Split> {
         audio,
         audio_path,
         quiet,
-        quality,
+        ref quality,
     } = job;
-    let (face, rig, field, camera, ropts, audio, audio_path, quiet) = (
-        *face,
-        *rig,
-        *field,
-        *camera,
-        *ropts,
-        *audio,
-        *audio_path,
-        *quiet,
-    );
     let wants_video = out
         .extension()
         .and_then(|e| e.to_str())

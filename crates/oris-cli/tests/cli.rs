@@ -301,39 +301,47 @@ fn another_face_mesh_works_through_its_description_and_bad_ones_are_named() {
         desc.to_str().unwrap(),
     ]);
     assert!(o.status.success() && String::from_utf8_lossy(&o.stdout).contains("orbicularis_oris"));
-    // a description without a landmark the rig needs, and one naming a vertex the mesh lacks
+    // a description without a landmark face preparation needs, one without a landmark only
+    // the rig needs (the embedded rig cannot bind: an input error, not a panic), and one
+    // naming a vertex the mesh lacks
     let text = std::fs::read_to_string(&desc).unwrap();
-    let broken = tmp("no_corner.toml");
-    std::fs::write(&broken, text.replace("mouth_corner_left = 291\n", "")).unwrap();
-    let o = oris(&[
-        "pose",
-        "--face",
-        shared.to_str().unwrap(),
-        "--description",
-        broken.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("mouth_corner_left"), "{}", stderr(&o));
-    let far = tmp("far.toml");
-    std::fs::write(&far, text.replace("nose_tip = 1\n", "nose_tip = 4680\n")).unwrap();
-    let o = oris(&[
-        "pose",
-        "--face",
-        shared.to_str().unwrap(),
-        "--description",
-        far.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("far.toml")
-            && stderr(&o).contains("nose_tip")
-            && stderr(&o).contains("4680"),
-        "{}",
-        stderr(&o)
+    let with = |name: &str, body: String| {
+        let p = tmp(name);
+        std::fs::write(&p, body).unwrap();
+        p
+    };
+    let rejects = |description: &Path, needles: &[&str]| {
+        let o = oris(&[
+            "pose",
+            "--face",
+            shared.to_str().unwrap(),
+            "--description",
+            description.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        for n in needles {
+            assert!(stderr(&o).contains(n), "'{n}' not in: {}", stderr(&o));
+        }
+    };
+    rejects(
+        &with(
+            "no_corner.toml",
+            text.replace("mouth_corner_left = 291\n", ""),
+        ),
+        &["no_corner.toml", "mouth_corner_left"],
+    );
+    rejects(
+        &with("no_zygoma.toml", text.replace("zygoma_left = 352\n", "")),
+        &["zygomatic_major_left", "zygoma_left", "no_zygoma.toml"],
+    );
+    rejects(
+        &with(
+            "far.toml",
+            text.replace("nose_tip = 1\n", "nose_tip = 4680\n"),
+        ),
+        &["far.toml", "nose_tip", "4680"],
     );
     let obj = tmp("bad.obj");
     std::fs::write(&obj, "v 0 0 0\nv 1 0 0\nf 1 2 3\n").unwrap();

@@ -78,25 +78,6 @@ impl Posture {
         }
         pose
     }
-
-    /// The same posture with left and right exchanged.
-    pub fn mirrored(&self) -> Posture {
-        let swap = |n: &str| {
-            if let Some(b) = n.strip_suffix("_left") {
-                format!("{b}_right")
-            } else if let Some(b) = n.strip_suffix("_right") {
-                format!("{b}_left")
-            } else {
-                n.to_string()
-            }
-        };
-        let mut m = Posture::default();
-        for (n, v) in &self.values {
-            let v = if n == "gaze_yaw" { -v } else { *v };
-            m.add(&swap(n), v);
-        }
-        m
-    }
 }
 
 /// Mirror a pose of a rig: exchange every `_left` control with its `_right` twin.

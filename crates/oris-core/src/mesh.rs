@@ -34,19 +34,6 @@ impl Material {
         Material::Pupil,
         Material::Cavity,
     ];
-    pub fn name(self) -> &'static str {
-        match self {
-            Material::Skin => "skin",
-            Material::Lips => "lips",
-            Material::Teeth => "teeth",
-            Material::Gums => "gums",
-            Material::Tongue => "tongue",
-            Material::Sclera => "sclera",
-            Material::Iris => "iris",
-            Material::Pupil => "pupil",
-            Material::Cavity => "cavity",
-        }
-    }
 }
 
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -78,16 +78,7 @@ fn prepared_face_has_the_parts_and_keeps_landmark_ids() {
     );
     // the subject's left is +x
     assert!(face.landmark_position("mouth_corner_left").unwrap().x > 0.0);
-    for m in [
-        Material::Lips,
-        Material::Teeth,
-        Material::Gums,
-        Material::Tongue,
-        Material::Sclera,
-        Material::Iris,
-        Material::Pupil,
-        Material::Cavity,
-    ] {
+    for m in Material::ALL {
         assert!(face.mesh.materials.contains(&m), "{m:?} missing");
     }
     for part in [
