@@ -278,8 +278,10 @@ fn track_file(path: &Path, lib: &PostureLibrary) -> Result<Vec<EmotionTrack>> {
             if t.emotion.is_none() && t.aus.is_none() {
                 return Err(input_error(format!("{what}: give `emotion` or `aus`")));
             }
+            // (written so that NaN fails every test)
+            let ordered = t.start >= 0.0 && end > t.start;
             if !(0.0..=1.0).contains(&t.weight)
-                || !(t.start >= 0.0 && end > t.start)
+                || !ordered
                 || t.onset < 0.0
                 || t.offset < 0.0
             {

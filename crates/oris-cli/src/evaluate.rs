@@ -26,7 +26,7 @@ use oris_core::viseme::BlendMode;
 use oris_core::PoseField;
 use serde::Deserialize;
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 pub const TABLE2: &str = include_str!("../../oris-core/assets/evaluation/table2.toml");
 
@@ -224,12 +224,12 @@ fn stimuli(
     Ok(())
 }
 
-fn read(path: &PathBuf) -> Result<String> {
+fn read(path: &Path) -> Result<String> {
     std::fs::read_to_string(path)
         .map_err(|e| input_error(format!("{}: cannot read: {e}", path.display())))
 }
 
-fn score(key: &PathBuf, responses: &PathBuf, output: &PathBuf) -> Result<()> {
+fn score(key: &Path, responses: &Path, output: &Path) -> Result<()> {
     let t2 = table2();
     let classes: Vec<String> = t2.class.keys().cloned().collect();
     let mut truth: BTreeMap<String, String> = BTreeMap::new();
@@ -277,7 +277,7 @@ fn model(
     noise: f64,
     trials: usize,
     seed: u64,
-    output: &PathBuf,
+    output: &Path,
     library: LibraryArgs,
     face_args: FaceArgs,
 ) -> Result<()> {

@@ -132,8 +132,8 @@ fn line(img: &mut RgbImage, (x0, y0): (f64, f64), (x1, y1): (f64, f64), c: [u8; 
                     let a = (r + 0.5 - d).clamp(0.0, 1.0);
                     if a > 0.0 {
                         let p = img.get_pixel_mut(xx as u32, yy as u32);
-                        for k in 0..3 {
-                            p.0[k] = (p.0[k] as f64 * (1.0 - a) + c[k] as f64 * a).round() as u8;
+                        for (v, &ck) in p.0.iter_mut().zip(&c) {
+                            *v = (*v as f64 * (1.0 - a) + ck as f64 * a).round() as u8;
                         }
                     }
                 }

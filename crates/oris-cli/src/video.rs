@@ -5,8 +5,8 @@
 use anyhow::Result;
 use oris_core::timeline::Animation;
 use oris_core::{Face, PoseField, Rig};
-use oris_media::{Audio, FrameSequence, VideoEncoder, VideoSpec};
-use oris_render::{render, Camera, RenderOptions};
+use oris_media::{Audio, FrameSequence, PixelFormat, VideoEncoder, VideoSpec, Yuv420};
+use oris_render::{Camera, RenderOptions, Renderer};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -86,6 +86,7 @@ pub fn write(out: &Path, anim: &Animation, job: &Job) -> Result<Split> {
         let mut spec = VideoSpec::new(w, h, num, den);
         spec.preset = quality.preset.clone();
         spec.crf = quality.crf;
+        spec.input = PixelFormat::Yuv420p;
         if let Some(a) = audio_path {
             spec = spec.with_audio(a);
         }
@@ -117,6 +118,7 @@ pub fn write(out: &Path, anim: &Animation, job: &Job) -> Result<Split> {
         b.set_message("rendering");
         b
     });
+    let to_yuv = matches!(sink, Sink::Video(_));
     let mut split = Split::default();
     // Frames are rendered by one worker per core (frame i by worker i % n) while this thread
     // hands them to the encoder in order; each frame depends only on its pose, so the output
@@ -128,18 +130,39 @@ pub fn write(out: &Path, anim: &Animation, job: &Job) -> Result<Split> {
     let mut result: Result<()> = Ok(());
     std::thread::scope(|scope| {
         let mut receivers = Vec::new();
+        let mut recycle = Vec::new();
         for k in 0..workers {
-            let (tx, rx) = std::sync::mpsc::sync_channel::<(image::RgbImage, f64, f64)>(2);
+            let (tx, rx) = std::sync::mpsc::sync_channel::<(Vec<u8>, f64, f64)>(2);
             receivers.push(rx);
+            // Written frames' buffers go back to their worker (no fresh pages per frame).
+            let (back, spare) = std::sync::mpsc::channel::<Vec<u8>>();
+            recycle.push(back);
             scope.spawn(move || {
                 let mut positions = Vec::new();
+                // Each worker draws every n-th frame, redrawing only what changed since
+                // its previous one (the bytes are those of a full render).
+                let mut renderer = Renderer::new();
+                let mut yuv = to_yuv.then(|| Yuv420::new(w, h));
                 for i in (k..frames).step_by(workers) {
                     let t0 = Instant::now();
                     field.evaluate_into(rig, &anim.poses[i], &mut positions);
                     let t1 = Instant::now();
-                    let img = render(&face.mesh, &positions, camera, ropts);
+                    renderer.render_next(&face.mesh, &positions, camera, ropts);
+                    let frame = renderer.last_frame();
+                    // The encoder takes YUV 4:2:0, converted where the frame was redrawn.
+                    let mut bytes = spare.try_recv().unwrap_or_default();
+                    bytes.clear();
+                    match &mut yuv {
+                        Some(y) => {
+                            for r in renderer.redrawn() {
+                                y.update(frame, r);
+                            }
+                            bytes.extend_from_slice(y.as_bytes());
+                        }
+                        None => bytes.extend_from_slice(frame),
+                    }
                     if tx
-                        .send((img, (t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64()))
+                        .send((bytes, (t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64()))
                         .is_err()
                     {
                         return; // the writer stopped on an error
@@ -148,21 +171,22 @@ pub fn write(out: &Path, anim: &Animation, job: &Job) -> Result<Split> {
             });
         }
         for i in 0..frames {
-            let Ok((img, d, r)) = receivers[i % workers].recv() else {
+            let Ok((frame, d, r)) = receivers[i % workers].recv() else {
                 break;
             };
             split.deform += d;
             split.render += r;
             let t = Instant::now();
             let pushed = match &mut sink {
-                Sink::Video(e) => e.push_frame(img.as_raw()),
-                Sink::Frames(f) => f.push_frame(img.as_raw()),
+                Sink::Video(e) => e.push_frame(&frame),
+                Sink::Frames(f) => f.push_frame(&frame),
             };
             split.encode += t.elapsed().as_secs_f64();
             if let Err(e) = pushed {
                 result = Err(e.into());
                 break;
             }
+            let _ = recycle[i % workers].send(frame); // the worker may have finished
             if let Some(b) = &bar {
                 b.inc(1);
             }

@@ -46,6 +46,9 @@ pub struct TriMesh {
     pub materials: Vec<Material>,
 }
 
+/// An OBJ face corner while parsing: position index and optional texcoord index.
+type Corner = (usize, Option<usize>);
+
 #[derive(Debug, thiserror::Error)]
 #[error("{source_name}:{line}: {reason}")]
 pub struct ObjError {
@@ -91,7 +94,8 @@ impl TriMesh {
         };
         let mut positions = Vec::new();
         let mut texcoords: Vec<Vec2> = Vec::new();
-        let mut faces: Vec<(usize, Vec<(usize, Option<usize>)>)> = Vec::new();
+        // (line, corners as (position, texcoord))
+        let mut faces: Vec<(usize, Vec<Corner>)> = Vec::new();
         for (i, raw) in text.lines().enumerate() {
             let lineno = i + 1;
             let line = raw.split('#').next().unwrap_or("").trim();

@@ -3,7 +3,7 @@
 //! **Contract.** This crate takes audio files (WAV in any common PCM/float layout, FLAC,
 //! OGG/Vorbis, MP3, detected from their bytes, or headerless raw PCM) and gives back
 //! interleaved `f32` samples ([`Audio`]); it writes audio as 16-bit WAV atomically; it takes
-//! a stream of tightly packed RGB24 frames plus an optional audio file and gives back an
+//! a stream of tightly packed RGB24 frames (or planar YUV 4:2:0 made by [`Yuv420`]) plus an optional audio file and gives back an
 //! H.264/AAC video written by the `ffmpeg` program found at run time ([`VideoEncoder`]),
 //! or, when the caller chooses so because ffmpeg is absent, a numbered PNG sequence with a
 //! WAV beside it ([`FrameSequence`]); and it reads what `ffprobe` says about a file
@@ -22,14 +22,16 @@ mod sequence;
 mod tools;
 mod video;
 mod wav;
+mod yuv;
 
 pub use audio::{read_audio, read_raw_pcm, Audio, Container, RawFormat};
 pub use error::MediaError;
 pub use probe::{probe, Probe, StreamInfo};
 pub use sequence::{FrameSequence, SequenceStats};
 pub use tools::{find_ffmpeg, find_ffprobe, FFMPEG_ENV, FFPROBE_ENV};
-pub use video::{EncodeStats, VideoEncoder, VideoSpec};
+pub use video::{EncodeStats, PixelFormat, VideoEncoder, VideoSpec};
 pub use wav::write_wav_atomic;
+pub use yuv::Yuv420;
 
 /// A temp-file builder for outputs: tempfile creates files 0600, but a published output
 /// should read like any other file the user makes (0644).

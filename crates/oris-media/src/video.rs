@@ -1,6 +1,7 @@
-//! Video output: RGB24 frames streamed into the `ffmpeg` program's stdin, encoded as
-//! H.264 (libx264, yuv420p) with optional AAC audio, written to a temp file beside the
-//! destination and renamed into place by [`VideoEncoder::finish`].
+//! Video output: RGB24 or YUV 4:2:0 frames streamed into the `ffmpeg` program's stdin,
+//! encoded as H.264 (libx264, yuv420p, BT.709 limited range and tagged so) with optional
+//! AAC audio, written to a temp file beside the destination and renamed into place by
+//! [`VideoEncoder::finish`].
 //!
 //! Timing: frames are read at exactly `fps_num/fps_den`, so the video stream lasts
 //! `frames * fps_den / fps_num`. The audio input starts at zero and is neither cut nor
@@ -35,6 +36,17 @@ const X264_PRESETS: [&str; 10] = [
 ];
 const STDERR_LINES: usize = 20;
 
+/// The layout of the frames pushed to a [`VideoEncoder`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PixelFormat {
+    /// `width * height * 3` bytes, RGB per pixel (ffmpeg converts them to BT.709).
+    #[default]
+    Rgb24,
+    /// Planar YUV 4:2:0, BT.709 limited range, as [`crate::Yuv420::as_bytes`] gives:
+    /// half the bytes, and no conversion left for ffmpeg.
+    Yuv420p,
+}
+
 /// What to encode: frame size and rate, optional audio file, quality.
 #[derive(Debug, Clone, PartialEq)]
 pub struct VideoSpec {
@@ -53,6 +65,8 @@ pub struct VideoSpec {
     pub crf: u8,
     /// x264 preset (default "veryfast").
     pub preset: String,
+    /// What [`VideoEncoder::push_frame`] takes (default RGB24).
+    pub input: PixelFormat,
 }
 
 impl VideoSpec {
@@ -66,6 +80,7 @@ impl VideoSpec {
             audio: None,
             crf: 20,
             preset: "veryfast".into(),
+            input: PixelFormat::Rgb24,
         }
     }
 
@@ -75,9 +90,13 @@ impl VideoSpec {
         self
     }
 
-    /// Bytes in one rgb24 frame.
+    /// Bytes in one pushed frame of the input format.
     pub fn frame_bytes(&self) -> usize {
-        self.width as usize * self.height as usize * 3
+        let (w, h) = (self.width as usize, self.height as usize);
+        match self.input {
+            PixelFormat::Rgb24 => w * h * 3,
+            PixelFormat::Yuv420p => w * h + 2 * w.div_ceil(2) * h.div_ceil(2),
+        }
     }
 
     /// Seconds covered by `frames` frames.
@@ -187,7 +206,11 @@ impl VideoEncoder {
 
         let mut cmd = Command::new(&ffmpeg);
         cmd.args(["-hide_banner", "-nostats", "-loglevel", "error", "-y"]);
-        cmd.args(["-f", "rawvideo", "-pix_fmt", "rgb24"]);
+        let input = match spec.input {
+            PixelFormat::Rgb24 => "rgb24",
+            PixelFormat::Yuv420p => "yuv420p",
+        };
+        cmd.args(["-f", "rawvideo", "-pix_fmt", input]);
         cmd.arg("-s").arg(format!("{}x{}", spec.width, spec.height));
         cmd.arg("-r")
             .arg(format!("{}/{}", spec.fps_num, spec.fps_den));
@@ -205,6 +228,20 @@ impl VideoEncoder {
             &spec.preset,
         ]);
         cmd.arg("-crf").arg(spec.crf.to_string());
+        // BT.709 limited range, converted so when RGB comes in, and said so in the stream.
+        if spec.input == PixelFormat::Rgb24 {
+            cmd.args(["-vf", "scale=out_color_matrix=bt709:out_range=tv"]);
+        }
+        cmd.args([
+            "-colorspace",
+            "bt709",
+            "-color_primaries",
+            "bt709",
+            "-color_trc",
+            "bt709",
+            "-color_range",
+            "tv",
+        ]);
         if spec.audio.is_some() {
             cmd.args(["-map", "1:a:0", "-c:a", "aac", "-b:a", "160k"]);
         }
@@ -255,13 +292,14 @@ impl VideoEncoder {
         self.frames
     }
 
-    /// Sends one frame: `width * height * 3` bytes, rows top to bottom, RGB per pixel.
-    pub fn push_frame(&mut self, rgb: &[u8]) -> Result<(), MediaError> {
+    /// Sends one frame in the spec's input format: `width * height * 3` bytes, rows top
+    /// to bottom, RGB per pixel; or the planes of a [`crate::Yuv420`].
+    pub fn push_frame(&mut self, frame: &[u8]) -> Result<(), MediaError> {
         let expected = self.spec.frame_bytes();
-        if rgb.len() != expected {
+        if frame.len() != expected {
             return Err(MediaError::FrameSize {
                 index: self.frames + 1,
-                got: rgb.len(),
+                got: frame.len(),
                 expected,
                 width: self.spec.width,
                 height: self.spec.height,
@@ -270,7 +308,7 @@ impl VideoEncoder {
         let Some(stdin) = self.stdin.as_mut() else {
             return Err(self.tool_error("the encoder has already failed".into(), String::new()));
         };
-        if let Err(e) = stdin.write_all(rgb) {
+        if let Err(e) = stdin.write_all(frame) {
             let tail = self.abort();
             return Err(self.tool_error(
                 format!("ffmpeg stopped reading frame {}: {e}", self.frames + 1),
@@ -406,6 +444,11 @@ mod tests {
     fn spec_arithmetic() {
         let s = VideoSpec::new(64, 48, 30000, 1001);
         assert_eq!(s.frame_bytes(), 64 * 48 * 3);
+        let y = VideoSpec {
+            input: PixelFormat::Yuv420p,
+            ..VideoSpec::new(64, 48, 30, 1)
+        };
+        assert_eq!(y.frame_bytes(), 64 * 48 * 3 / 2);
         assert!((s.duration_of(30000) - 1001.0).abs() < 1e-9);
         assert_eq!((s.crf, s.preset.as_str()), (20, "veryfast"));
     }

@@ -37,7 +37,7 @@ const OPEN: f64 = 0.145;
 /// Lid closure 0..1 of a blink starting at 0, at time `t` after its start.
 pub fn blink_profile(t: f64) -> f64 {
     let s = |x: f64| x * x * (3.0 - 2.0 * x);
-    if t < 0.0 || t > CLOSE + SHUT + OPEN {
+    if !(0.0..=CLOSE + SHUT + OPEN).contains(&t) {
         0.0
     } else if t < CLOSE {
         s(t / CLOSE)
@@ -163,7 +163,9 @@ mod tests {
         iv.sort_by(f64::total_cmp);
         assert!(mean > iv[iv.len() / 2]);
         for &(_, d, y, p) in &a.saccades {
-            assert!(d >= 0.021 && d < 0.021 + 0.0022 * 60.0 && y.abs() <= 25.0 && p.abs() <= 15.0);
+            assert!(
+                (0.021..0.021 + 0.0022 * 60.0).contains(&d) && y.abs() <= 25.0 && p.abs() <= 15.0
+            );
         }
     }
 }

@@ -102,6 +102,19 @@ impl Renderer {
                 flags[lr * words + k] = f;
             }
         }
+        // Only the output columns keep their flags (all of them in a full frame); the
+        // visibility columns beyond are there for their neighbours' pairs.
+        if band.ox0 > 0 || band.ox1 < wu {
+            for fr in flags.chunks_exact_mut(words) {
+                for (k, f) in fr.iter_mut().enumerate() {
+                    let (lo, hi) = (k * 64, k * 64 + 64);
+                    let keep_lo = band.ox0.clamp(lo, hi) - lo;
+                    let keep_hi = band.ox1.clamp(lo, hi) - lo;
+                    let mask = bit_range(keep_lo, keep_hi);
+                    *f &= mask;
+                }
+            }
+        }
         let mut count = 0usize;
         for (r, fr) in flags.chunks_exact(words).enumerate() {
             let slots = &mut self.slot[r * wu..][..wu];
@@ -186,7 +199,11 @@ impl Renderer {
             let t = &rtris[id as usize];
             let y_lo = t.pb[2].max(y0 as i32);
             let y_hi = t.pb[3].min(y1 as i32 - 1);
-            if y_lo > y_hi || (t.part != NONE && part_hidden[t.part as usize] == HIDDEN) {
+            if y_lo > y_hi
+                || (t.part != NONE && part_hidden[t.part as usize] == HIDDEN)
+                || t.pb[1] < band.ox0 as i32
+                || t.pb[0] >= band.ox1 as i32
+            {
                 continue;
             }
             let (x_lo, x_hi) = (t.pb[0] as usize, t.pb[1] as usize);
@@ -266,6 +283,13 @@ impl Renderer {
             }
         }
     }
+}
+
+/// A word with bits `lo..hi` set (`lo <= hi <= 64`).
+#[inline]
+fn bit_range(lo: usize, hi: usize) -> u64 {
+    let upto = |n: usize| if n >= 64 { u64::MAX } else { (1u64 << n) - 1 };
+    upto(hi) & !upto(lo)
 }
 
 /// Bits `lo..=hi` (at most 64) of a bit row, bit 0 being column `lo`.

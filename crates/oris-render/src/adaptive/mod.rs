@@ -42,6 +42,7 @@
 //! [`kernels`] holds the innermost loops with their AVX2 twins. This file holds the
 //! shared types, the constants and [`Renderer`] itself.
 
+mod coherence;
 mod edges;
 mod kernels;
 mod parts;
@@ -147,8 +148,10 @@ pub(crate) static PORTABLE_ONLY: std::sync::atomic::AtomicBool =
     std::sync::atomic::AtomicBool::new(false);
 
 /// The band being drawn: output rows `y0..y1`, visibility rows `ry0..ry1` (one more
-/// above and below where the image has them), and the columns `x0..x1` that any of its
-/// triangles may touch, widened by one (everything else is background).
+/// above and below where the image has them), the columns `x0..x1` whose visibility is
+/// computed (in a full frame: all that any of its triangles may touch, widened by one;
+/// everything else is background), and the output columns `ox0..ox1` that are written
+/// (the whole row in a full frame; see [`coherence`]).
 #[derive(Clone, Copy)]
 struct Band {
     b: usize,
@@ -158,6 +161,8 @@ struct Band {
     ry1: u32,
     x0: usize,
     x1: usize,
+    ox0: usize,
+    ox1: usize,
     w: usize,
     s: u32,
 }
@@ -216,6 +221,8 @@ pub struct Renderer {
     part_hidden: Vec<u8>,
     flagged: usize,
     stage: [f64; 7],
+    /// The last frame of [`Renderer::render_next`] and what it was drawn from.
+    seq: coherence::Sequence,
 }
 
 impl Renderer {
@@ -273,6 +280,53 @@ impl Renderer {
         opts: &RenderOptions,
         out: &mut [u8],
     ) {
+        self.draw(mesh, positions, camera, opts, out, false);
+    }
+
+    /// The next frame of a sequence (RGB8, row-major, `width * height * 3` bytes),
+    /// redrawing only the pixels that can differ from the frame this renderer's last
+    /// `render_next` drew: where vertices moved, and what their neighbourhood and the
+    /// closed parts over them depend on (see [`Renderer::redrawn`]). The bytes are
+    /// exactly those of [`Renderer::render_into`] for the same inputs, whatever came
+    /// before; another mesh, camera or options, or the first call, draws it all.
+    ///
+    /// # Panics
+    /// As [`Renderer::render_into`].
+    pub fn render_next(
+        &mut self,
+        mesh: &TriMesh,
+        positions: &[Vec3],
+        camera: &Camera,
+        opts: &RenderOptions,
+    ) -> &[u8] {
+        let mut frame = std::mem::take(&mut self.seq.frame);
+        frame.resize(opts.width as usize * opts.height as usize * 3, 0);
+        self.draw(mesh, positions, camera, opts, &mut frame, true);
+        self.seq.frame = frame;
+        &self.seq.frame
+    }
+
+    /// The last frame [`Renderer::render_next`] drew (empty before the first).
+    pub fn last_frame(&self) -> &[u8] {
+        &self.seq.frame
+    }
+
+    /// The rectangles `[x0, y0, x1, y1)` (pixels, exclusive ends) that the last
+    /// [`Renderer::render_next`] redrew, top to bottom and not overlapping; every
+    /// other pixel kept the previous frame's bytes. A full frame is one rectangle.
+    pub fn redrawn(&self) -> Vec<[u32; 4]> {
+        self.seq.redrawn()
+    }
+
+    fn draw(
+        &mut self,
+        mesh: &TriMesh,
+        positions: &[Vec3],
+        camera: &Camera,
+        opts: &RenderOptions,
+        out: &mut [u8],
+        coherent: bool,
+    ) {
         assert_eq!(
             positions.len(),
             mesh.positions.len(),
@@ -303,6 +357,12 @@ impl Renderer {
         self.setup(mesh, w, h, s);
         lap(&mut self.stage, 1);
         self.bin(h);
+        // Which columns of each band to redraw (all, unless the last frame of the
+        // sequence allows less).
+        let partial = coherent && self.changed_spans(mesh, camera, opts);
+        if coherent {
+            self.seq.full = !partial;
+        }
         lap(&mut self.stage, 2);
 
         let looks = Material::ALL.map(|m| Prepared::from_look(&opts.palette.look(m)));
@@ -325,6 +385,15 @@ impl Renderer {
             let y0 = b as u32 * BAND_ROWS;
             let y1 = (y0 + BAND_ROWS).min(h);
             let band_out = &mut out[y0 as usize * row_bytes..y1 as usize * row_bytes];
+            let (ox0, ox1) = if partial {
+                let (lo, hi) = self.seq.spans[b];
+                if lo > hi {
+                    continue; // nothing here changed
+                }
+                (lo as usize, hi as usize + 1)
+            } else {
+                (0, wu)
+            };
             if self.bins[b].is_empty() {
                 for row in band_out.chunks_exact_mut(row_bytes) {
                     row.copy_from_slice(&self.bg_row);
@@ -332,17 +401,27 @@ impl Renderer {
                 continue;
             }
             let (bx0, bx1) = self.band_x[b];
+            // Visibility over the output columns and one more each side, within the
+            // columns the band's triangles touch.
             let band = Band {
                 b,
                 y0,
                 y1,
                 ry0: y0.saturating_sub(1),
                 ry1: (y1 + 1).min(h),
-                x0: (bx0 - 1).max(0) as usize,
-                x1: ((bx1 + 2) as usize).min(wu),
+                x0: ((bx0 - 1).max(0) as usize).max(ox0.saturating_sub(1)),
+                x1: ((bx1 + 2) as usize).min(wu).min(ox1 + 1),
+                ox0,
+                ox1,
                 w: wu,
                 s,
             };
+            if band.x0 >= band.x1 {
+                for row in band_out.chunks_exact_mut(row_bytes) {
+                    row[ox0 * 3..ox1 * 3].copy_from_slice(&self.bg_row[ox0 * 3..ox1 * 3]);
+                }
+                continue;
+            }
             self.raster_band(&band);
             lap(&mut self.stage, 3);
             let n_flagged = if s > 1 { self.flag_band(&band) } else { 0 };
@@ -354,6 +433,9 @@ impl Renderer {
             lap(&mut self.stage, 5);
             self.shade_band(&band, &looks, bg_lin, band_out);
             lap(&mut self.stage, 6);
+        }
+        if coherent {
+            self.remember(mesh, camera, opts);
         }
     }
 }

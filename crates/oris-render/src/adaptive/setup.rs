@@ -31,6 +31,27 @@ pub(super) struct PVert {
     ok: bool,
 }
 
+impl PVert {
+    /// Bit-exact equality of everything set-up reads of a vertex.
+    #[inline]
+    pub(super) fn same_as(&self, o: &PVert) -> bool {
+        let bits = |v: Vec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+        self.fx == o.fx
+            && self.fy == o.fy
+            && self.invz.to_bits() == o.invz.to_bits()
+            && self.front == o.front
+            && self.ok == o.ok
+            && bits(self.p) == bits(o.p)
+            && bits(self.n) == bits(o.n)
+    }
+
+    /// The snapped screen position, when the vertex is projected without clipping.
+    #[inline]
+    pub(super) fn screen(&self) -> Option<(i64, i64)> {
+        (self.front && self.ok).then_some((self.fx, self.fy))
+    }
+}
+
 impl Renderer {
     #[inline(never)]
     pub(super) fn project(

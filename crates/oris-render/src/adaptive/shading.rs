@@ -290,7 +290,7 @@ impl Renderer {
             let out = &mut band_out[lr * wu * 3..][..wu * 3];
             // This row's covered columns (or flagged ones): the rest is background.
             let flagged = |x: usize| s > 1 && (fr[x / 64] >> (x % 64)) & 1 != 0;
-            let (mut lo, mut hi) = (x0, x1);
+            let (mut lo, mut hi) = (x0.max(band.ox0), x1.min(band.ox1));
             while lo < hi && ids[lo] == NONE && !flagged(lo) {
                 lo += 1;
             }
@@ -298,8 +298,9 @@ impl Renderer {
                 hi -= 1;
             }
             let (x0, x1) = (lo, hi);
-            out[..x0 * 3].copy_from_slice(&bg_row[..x0 * 3]);
-            out[x1 * 3..].copy_from_slice(&bg_row[x1 * 3..]);
+            let (ox0, ox1) = (band.ox0 * 3, band.ox1 * 3);
+            out[ox0..x0 * 3].copy_from_slice(&bg_row[ox0..x0 * 3]);
+            out[x1 * 3..ox1].copy_from_slice(&bg_row[x1 * 3..ox1]);
             comp_w.clear();
             comps.clear();
             let yc = r as f32 + 0.5;

@@ -67,9 +67,13 @@ impl Renderer {
         // First everything but the closed parts; then each closed part whose nearest
         // vertex is farther than every pixel centre in its box (in these rows) is hidden
         // here and skipped, the others drawn. (Only the order of equal depths changes.)
+        // Only triangles meeting the computed columns (all of the band's in a full
+        // frame): any triangle over a pixel centre there does.
+        let (cx0, cx1) = (band.x0 as i32, band.x1 as i32);
+        let meets = |t: &RTri| t.pb[1] >= cx0 && t.pb[0] < cx1;
         for &id in bin {
             let t = &rtris[id as usize];
-            if t.part == NONE {
+            if t.part == NONE && meets(t) {
                 raster_tri(ids, depth, t, id, wu, ry0, ry1, avx2);
             }
         }
@@ -78,7 +82,7 @@ impl Renderer {
         hidden.resize(self.part_near.len(), UNTESTED);
         for &id in bin {
             let t = &rtris[id as usize];
-            if t.part == NONE {
+            if t.part == NONE || !meets(t) {
                 continue;
             }
             let p = t.part as usize;

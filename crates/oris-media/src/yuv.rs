@@ -1,0 +1,219 @@
+//! RGB to planar YUV 4:2:0 (`yuv420p`), the layout H.264 encoders take, with the BT.709
+//! matrix in limited ("TV") range, which is what HD video players assume and what
+//! [`crate::VideoEncoder`] tags the stream with. Converting here instead of in ffmpeg
+//! halves the bytes piped to it, and [`Yuv420::update`] converts only the rectangles a
+//! frame redrew (`oris_render::Renderer::redrawn`).
+//!
+//! Integer arithmetic (16 fractional bits), so the result is the same on every machine.
+//! Chroma is the mean of each 2 x 2 block (centred siting); an odd last row or column
+//! uses its one or two pixels.
+
+/// BT.709 limited range in 1/65536: `Y = 16 + (KR R + KG G + KB B)`, and
+/// `Cb, Cr = 128 + (.. R + .. G + .. B)`, for 8-bit sRGB-encoded R, G, B. From
+/// Kr = 0.2126, Kb = 0.0722, luma scaled by 219/255 and chroma by 224/255.
+const Y_R: i32 = 11966;
+const Y_G: i32 = 40254;
+const Y_B: i32 = 4064;
+const CB_R: i32 = -6596;
+const CB_G: i32 = -22188;
+const CB_B: i32 = 28784;
+const CR_R: i32 = 28784;
+const CR_G: i32 = -26145;
+const CR_B: i32 = -2639;
+
+/// A planar YUV 4:2:0 image: the Y plane (`width * height`), then Cb and Cr (each
+/// `ceil(width / 2) * ceil(height / 2)`), rows top to bottom.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Yuv420 {
+    width: u32,
+    height: u32,
+    data: Vec<u8>,
+}
+
+impl Yuv420 {
+    /// A black image (Y 16, Cb and Cr 128).
+    pub fn new(width: u32, height: u32) -> Yuv420 {
+        let luma = width as usize * height as usize;
+        let chroma = Self::chroma_len(width, height);
+        let mut data = vec![16u8; luma + 2 * chroma];
+        data[luma..].fill(128);
+        Yuv420 {
+            width,
+            height,
+            data,
+        }
+    }
+
+    /// Converts a whole RGB8 image (`width * height * 3` bytes, row-major).
+    ///
+    /// # Panics
+    /// If `rgb` has another length.
+    pub fn from_rgb(rgb: &[u8], width: u32, height: u32) -> Yuv420 {
+        let mut y = Yuv420::new(width, height);
+        y.update(rgb, [0, 0, width, height]);
+        y
+    }
+
+    fn chroma_len(width: u32, height: u32) -> usize {
+        width.div_ceil(2) as usize * height.div_ceil(2) as usize
+    }
+
+    /// Width in pixels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// The three planes, back to back (what `-pix_fmt yuv420p` reads).
+    pub fn as_bytes(&self) -> &[u8] {
+        &self.data
+    }
+
+    /// Re-converts the pixels `[x0, y0, x1, y1)` of `rgb` (the rectangle grown to even
+    /// coordinates, so whole chroma blocks) and keeps the rest. The result is the same as
+    /// [`Yuv420::from_rgb`] when every pixel outside the rectangles updated since is
+    /// unchanged.
+    ///
+    /// # Panics
+    /// If `rgb` is not `width * height * 3` bytes.
+    pub fn update(&mut self, rgb: &[u8], rect: [u32; 4]) {
+        let (w, h) = (self.width as usize, self.height as usize);
+        assert_eq!(rgb.len(), w * h * 3, "rgb must be width * height * 3 bytes");
+        let x0 = (rect[0] as usize & !1).min(w);
+        let y0 = (rect[1] as usize & !1).min(h);
+        let x1 = (rect[2] as usize).min(w).max(x0);
+        let y1 = (rect[3] as usize).min(h).max(y0);
+        if x0 == x1 || y0 == y1 {
+            return;
+        }
+        // Whole blocks: an end inside the image grows to even (an odd end is below n).
+        let grow = |e: usize, n: usize| if e == n { n } else { (e + 1) & !1 };
+        let (x1, y1) = (grow(x1, w), grow(y1, h));
+        let luma = w * h;
+        let cw = w.div_ceil(2);
+        let (ys, chroma) = self.data.split_at_mut(luma);
+        let (cbs, crs) = chroma.split_at_mut(Self::chroma_len(self.width, self.height));
+        for y in y0..y1 {
+            let src = &rgb[(y * w + x0) * 3..(y * w + x1) * 3];
+            let dst = &mut ys[y * w + x0..y * w + x1];
+            for (d, p) in dst.iter_mut().zip(src.chunks_exact(3)) {
+                let (r, g, b) = (p[0] as i32, p[1] as i32, p[2] as i32);
+                *d = ((Y_R * r + Y_G * g + Y_B * b + (16 << 16) + (1 << 15)) >> 16) as u8;
+            }
+        }
+        for cy in y0 / 2..y1.div_ceil(2) {
+            let rows = [2 * cy, (2 * cy + 1).min(h - 1)];
+            for cx in x0 / 2..x1.div_ceil(2) {
+                let cols = [2 * cx, (2 * cx + 1).min(w - 1)];
+                let (mut r, mut g, mut b) = (0i32, 0i32, 0i32);
+                for yy in rows {
+                    for xx in cols {
+                        let p = &rgb[(yy * w + xx) * 3..][..3];
+                        r += p[0] as i32;
+                        g += p[1] as i32;
+                        b += p[2] as i32;
+                    }
+                }
+                // The sum of four (a repeated edge pixel counts twice): 18 bits.
+                let c = |kr: i32, kg: i32, kb: i32| {
+                    ((kr * r + kg * g + kb * b + (128 << 18) + (1 << 17)) >> 18).clamp(0, 255) as u8
+                };
+                cbs[cy * cw + cx] = c(CB_R, CB_G, CB_B);
+                crs[cy * cw + cx] = c(CR_R, CR_G, CR_B);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn one(rgb: [u8; 3]) -> [u8; 3] {
+        let img: Vec<u8> = rgb.repeat(4);
+        let y = Yuv420::from_rgb(&img, 2, 2);
+        let d = y.as_bytes();
+        assert_eq!(d.len(), 6);
+        assert!(d[..4].iter().all(|&v| v == d[0]));
+        [d[0], d[4], d[5]]
+    }
+
+    #[test]
+    fn bt709_limited_range_reference_colours() {
+        // ITU-R BT.709 in 8-bit limited range (e.g. the standard colour bars)
+        assert_eq!(one([0, 0, 0]), [16, 128, 128]);
+        assert_eq!(one([255, 255, 255]), [235, 128, 128]);
+        assert_eq!(one([128, 128, 128]), [126, 128, 128]);
+        assert_eq!(one([255, 0, 0]), [63, 102, 240]);
+        assert_eq!(one([0, 255, 0]), [173, 42, 26]);
+        assert_eq!(one([0, 0, 255]), [32, 240, 118]);
+        // the float definition, for a skin tone
+        let (r, g, b) = (224.0f64, 172.0, 150.0);
+        let yl = 0.2126 * r + 0.7152 * g + 0.0722 * b;
+        let want = [
+            16.0 + yl * 219.0 / 255.0,
+            128.0 + (b - yl) / 1.8556 * 224.0 / 255.0,
+            128.0 + (r - yl) / 1.5748 * 224.0 / 255.0,
+        ];
+        let got = one([224, 172, 150]);
+        for k in 0..3 {
+            assert!(
+                (got[k] as f64 - want[k]).abs() <= 0.5 + 1e-9,
+                "{k}: {got:?} vs {want:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn chroma_averages_blocks_and_odd_edges() {
+        // 3 x 3: a red column at x = 0, blue elsewhere
+        let mut img = Vec::new();
+        for _y in 0..3 {
+            img.extend_from_slice(&[255, 0, 0]);
+            img.extend_from_slice(&[0, 0, 255]);
+            img.extend_from_slice(&[0, 0, 255]);
+        }
+        let y = Yuv420::from_rgb(&img, 3, 3);
+        let d = y.as_bytes();
+        assert_eq!(d.len(), 9 + 2 * 4);
+        assert_eq!(&d[..3], &[63, 32, 32]);
+        let (cb, cr) = (&d[9..13], &d[13..17]);
+        // block (0, 0) mixes red and blue half and half; block (1, 0) is all blue
+        let mix = one([128, 0, 128]);
+        assert!((cb[0] as i32 - mix[1] as i32).abs() <= 1, "{cb:?} {mix:?}");
+        assert_eq!((cb[1], cr[1]), (240, 118));
+        assert_eq!((cb[3], cr[3]), (240, 118));
+    }
+
+    #[test]
+    fn updating_rectangles_equals_converting_everything() {
+        let (w, h) = (37u32, 22u32);
+        let pattern = |seed: u32| -> Vec<u8> {
+            (0..w * h * 3)
+                .map(|i| {
+                    ((i ^ seed.wrapping_mul(0x9e37_79b9)).wrapping_mul(2_654_435_761) >> 24) as u8
+                })
+                .collect()
+        };
+        let (a, mut b) = (pattern(1), pattern(1));
+        let mut y = Yuv420::from_rgb(&a, w, h);
+        // change two rectangles (one reaching the odd edges), update only those
+        let rects = [[3u32, 5, 9, 8], [30, 17, 37, 22]];
+        let other = pattern(7);
+        for r in rects {
+            for yy in r[1]..r[3] {
+                for xx in r[0]..r[2] {
+                    let i = ((yy * w + xx) * 3) as usize;
+                    b[i..i + 3].copy_from_slice(&other[i..i + 3]);
+                }
+            }
+            y.update(&b, r);
+        }
+        assert_eq!(y, Yuv420::from_rgb(&b, w, h));
+        assert_ne!(y, Yuv420::from_rgb(&a, w, h));
+    }
+}

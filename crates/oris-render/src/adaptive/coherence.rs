@@ -1,0 +1,224 @@
+//! Frame-to-frame coherence for [`Renderer::render_next`]: which output pixels of a
+//! frame can differ from the previous frame drawn by the same renderer. Contract: a
+//! pure comparison of this frame's projected vertices and closed-part state with the
+//! last frame's; it answers per band with one column interval to redraw (or "redraw
+//! everything"), and the bands redraw exactly those columns, so the frame is the same,
+//! byte for byte, as a full render. It never draws.
+//!
+//! Why the intervals are enough (the stages are in `mod.rs`):
+//! - A pixel's output is a function of the triangles whose pixel box touches it or one
+//!   of its eight neighbours (the centre visibility of the 3 x 3 neighbourhood decides
+//!   the edge flag; the samples and the shading read only the triangles over the pixel)
+//!   and of the hidden state of the closed parts over it. A triangle's set-up data is a
+//!   function of its three projected vertices (position, 1/depth, vertex normal, camera
+//!   space position) and of its part's culling, so a triangle is *changed* when one of
+//!   those differs in any bit. Every changed triangle's box, in the last frame and in
+//!   this one, grown by one pixel, is redrawn.
+//! - A closed part's hidden state in a band reads the centre depths over the part's
+//!   whole box; it changes only where the part itself changed (its box, nearest depth or
+//!   culling: then both boxes are redrawn) or where a redrawn pixel lies in its box. So a
+//!   box meeting a band's interval joins the interval (repeated until nothing grows):
+//!   the part's triangles are then drawn over the whole box with complete visibility,
+//!   exactly as in a full render.
+//! - The band then rasterises every triangle whose box meets the interval grown by one
+//!   column, takes edge flags over that, keeps only the flags inside the interval, and
+//!   shades and writes the interval alone.
+//!
+//! A changed triangle reaching behind the near plane or outside the guard band, another
+//! mesh, camera, size or palette, and the first frame are drawn in full.
+
+use super::parts::Cull;
+use super::setup::PVert;
+use super::{Renderer, BAND_ROWS, ONE};
+use crate::camera::Camera;
+use crate::RenderOptions;
+use oris_core::mesh::{Material, TriMesh};
+
+/// What the last frame of a sequence was drawn from, and the frame itself.
+#[derive(Default)]
+pub(super) struct Sequence {
+    /// The last frame (RGB8).
+    pub(super) frame: Vec<u8>,
+    verts: Vec<PVert>,
+    cull: Vec<Cull>,
+    near: Vec<f32>,
+    boxes: Vec<[i32; 4]>,
+    key: Option<Key>,
+    /// Per vertex: differs from the last frame.
+    moved: Vec<bool>,
+    /// Per band, the inclusive output columns to redraw (`lo > hi`: none).
+    pub(super) spans: Vec<(i32, i32)>,
+    /// The last frame was drawn in full.
+    pub(super) full: bool,
+}
+
+impl Sequence {
+    /// See [`Renderer::redrawn`].
+    pub(super) fn redrawn(&self) -> Vec<[u32; 4]> {
+        let Some(k) = &self.key else {
+            return Vec::new();
+        };
+        let (w, h) = (k.opts.width, k.opts.height);
+        if self.full {
+            return vec![[0, 0, w, h]];
+        }
+        self.spans
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.0 <= s.1)
+            .map(|(b, s)| {
+                let y0 = b as u32 * BAND_ROWS;
+                [s.0 as u32, y0, s.1 as u32 + 1, (y0 + BAND_ROWS).min(h)]
+            })
+            .collect()
+    }
+}
+
+/// Everything besides the vertices that a frame's pixels depend on.
+struct Key {
+    opts: RenderOptions,
+    camera: Camera,
+    parts: std::sync::Arc<super::parts::Parts>,
+    materials: Vec<Material>,
+}
+
+impl Renderer {
+    /// After set-up and binning: fill `seq.spans` with the columns each band must
+    /// redraw relative to the last frame of the sequence; false when the frame must be
+    /// drawn in full.
+    pub(super) fn changed_spans(
+        &mut self,
+        mesh: &TriMesh,
+        camera: &Camera,
+        opts: &RenderOptions,
+    ) -> bool {
+        let (w, h) = (opts.width as i32, opts.height as i32);
+        let same_key = self.same_key(mesh, camera, opts);
+        let seq = &mut self.seq;
+        if !same_key || seq.verts.len() != self.verts.len() {
+            return false;
+        }
+        let closed = self.parts.closed.len();
+        seq.moved.clear();
+        seq.moved.extend(
+            self.verts
+                .iter()
+                .zip(&seq.verts)
+                .map(|(a, b)| !a.same_as(b)),
+        );
+        let nb = self.bins.len();
+        seq.spans.clear();
+        seq.spans.resize(nb, (i32::MAX, i32::MIN));
+        let r = BAND_ROWS as i32;
+        // Columns x0..=x1 of rows y0..=y1 (clamped to the image) are redrawn.
+        let mark = |spans: &mut [(i32, i32)], [x0, x1, y0, y1]: [i32; 4]| {
+            let (x0, x1, y0, y1) = (x0.max(0), x1.min(w - 1), y0.max(0), y1.min(h - 1));
+            if x0 > x1 || y0 > y1 {
+                return;
+            }
+            for s in &mut spans[(y0 / r) as usize..=(y1 / r) as usize] {
+                *s = (s.0.min(x0), s.1.max(x1));
+            }
+        };
+        let recull: Vec<bool> = (0..closed)
+            .map(|p| seq.cull[p] != self.part_cull[p])
+            .collect();
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            let part = self.parts.tri_part[t] as usize;
+            let changed =
+                tri.iter().any(|&v| seq.moved[v as usize]) || (part < closed && recull[part]);
+            if !changed {
+                continue;
+            }
+            let (mut x_min, mut x_max, mut y_min, mut y_max) =
+                (i64::MAX, i64::MIN, i64::MAX, i64::MIN);
+            for verts in [&self.verts, &seq.verts] {
+                for &i in tri {
+                    let Some((fx, fy)) = verts[i as usize].screen() else {
+                        return false;
+                    };
+                    x_min = x_min.min(fx);
+                    x_max = x_max.max(fx);
+                    y_min = y_min.min(fy);
+                    y_max = y_max.max(fy);
+                }
+            }
+            // The pixel box (as set-up computes it; the guard band keeps it in i32),
+            // grown by one pixel.
+            let px = |v: i64| v.div_euclid(ONE) as i32;
+            mark(
+                &mut seq.spans,
+                [px(x_min) - 1, px(x_max) + 1, px(y_min) - 1, px(y_max) + 1],
+            );
+        }
+        // Closed parts tested for occlusion: a part that changed redraws both boxes.
+        let tested = |c: Cull| c != Cull::None;
+        for (p, &recull) in recull.iter().enumerate() {
+            let (was, is) = (tested(seq.cull[p]), tested(self.part_cull[p]));
+            let changed = recull
+                || seq.near[p].to_bits() != self.part_near[p].to_bits()
+                || seq.boxes[p] != self.part_box[p];
+            if changed {
+                if was {
+                    mark(&mut seq.spans, seq.boxes[p]);
+                }
+                if is {
+                    mark(&mut seq.spans, self.part_box[p]);
+                }
+            }
+        }
+        // A part box meeting a band's interval (in the rows the band's hidden test
+        // reads) joins it, until no interval grows.
+        for (b, span) in seq.spans.iter_mut().enumerate() {
+            if span.0 > span.1 {
+                continue;
+            }
+            let (ry0, ry1) = ((b as i32 * r - 1).max(0), ((b as i32 + 1) * r).min(h - 1));
+            loop {
+                let before = *span;
+                for p in 0..closed {
+                    let bx = self.part_box[p];
+                    if tested(self.part_cull[p])
+                        && bx[2] <= ry1
+                        && bx[3] >= ry0
+                        && bx[0] <= span.1
+                        && bx[1] >= span.0
+                    {
+                        *span = (span.0.min(bx[0].max(0)), span.1.max(bx[1].min(w - 1)));
+                    }
+                }
+                if *span == before {
+                    break;
+                }
+            }
+        }
+        true
+    }
+
+    /// Keep what this frame was drawn from for the next call of `render_next`.
+    pub(super) fn remember(&mut self, mesh: &TriMesh, camera: &Camera, opts: &RenderOptions) {
+        if !self.same_key(mesh, camera, opts) {
+            self.seq.key = Some(Key {
+                opts: opts.clone(),
+                camera: *camera,
+                parts: std::sync::Arc::clone(&self.parts),
+                materials: mesh.materials.clone(),
+            });
+        }
+        let seq = &mut self.seq;
+        std::mem::swap(&mut seq.verts, &mut self.verts);
+        seq.cull.clone_from(&self.part_cull);
+        seq.near.clone_from(&self.part_near);
+        seq.boxes.clone_from(&self.part_box);
+    }
+
+    /// The last frame was drawn with this mesh topology, camera and options.
+    fn same_key(&self, mesh: &TriMesh, camera: &Camera, opts: &RenderOptions) -> bool {
+        self.seq.key.as_ref().is_some_and(|k| {
+            k.opts == *opts
+                && k.camera == *camera
+                && std::sync::Arc::ptr_eq(&k.parts, &self.parts)
+                && k.materials == mesh.materials
+        })
+    }
+}
