@@ -105,6 +105,10 @@ pub struct CommonArgs {
     /// x264 quality, 0 (lossless) .. 51; 18-23 look clean.
     #[arg(long, default_value_t = 20)]
     pub crf: u8,
+    /// More x264 options over the preset, `key=value:key=value` ("" for none). The
+    /// default subme=1 encodes a quarter faster for files about 9% larger.
+    #[arg(long, default_value = oris_media::DEFAULT_X264_PARAMS)]
+    pub x264_params: String,
     /// No progress bar or messages.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -280,11 +284,7 @@ fn track_file(path: &Path, lib: &PostureLibrary) -> Result<Vec<EmotionTrack>> {
             }
             // (written so that NaN fails every test)
             let ordered = t.start >= 0.0 && end > t.start;
-            if !(0.0..=1.0).contains(&t.weight)
-                || !ordered
-                || t.onset < 0.0
-                || t.offset < 0.0
-            {
+            if !(0.0..=1.0).contains(&t.weight) || !ordered || t.onset < 0.0 || t.offset < 0.0 {
                 return Err(input_error(format!(
                     "{what}: need weight 0..1, 0 <= start < end, onset and offset >= 0"
                 )));
@@ -480,6 +480,7 @@ fn run(bytes: &[u8], name: &str, c: CommonArgs, default_output: &str) -> Result<
             quality: crate::video::Quality {
                 preset: c.preset.clone(),
                 crf: c.crf,
+                params: c.x264_params.clone(),
             },
         };
         crate::video::write(&out, &anim, &job)?;

@@ -33,6 +33,8 @@ pub struct Split {
 pub struct Quality {
     pub preset: String,
     pub crf: u8,
+    /// `-x264-params` over the preset (empty for none).
+    pub params: String,
 }
 
 impl Default for Quality {
@@ -40,6 +42,7 @@ impl Default for Quality {
         Quality {
             preset: "veryfast".into(),
             crf: 20,
+            params: oris_media::DEFAULT_X264_PARAMS.into(),
         }
     }
 }
@@ -86,6 +89,7 @@ pub fn write(out: &Path, anim: &Animation, job: &Job) -> Result<Split> {
         let mut spec = VideoSpec::new(w, h, num, den);
         spec.preset = quality.preset.clone();
         spec.crf = quality.crf;
+        spec.x264_params = quality.params.clone();
         spec.input = PixelFormat::Yuv420p;
         if let Some(a) = audio_path {
             spec = spec.with_audio(a);

@@ -35,6 +35,8 @@ const X264_PRESETS: [&str; 10] = [
     "placebo",
 ];
 const STDERR_LINES: usize = 20;
+/// See [`VideoSpec::x264_params`].
+pub const DEFAULT_X264_PARAMS: &str = "subme=1";
 
 /// The layout of the frames pushed to a [`VideoEncoder`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -65,6 +67,11 @@ pub struct VideoSpec {
     pub crf: u8,
     /// x264 preset (default "veryfast").
     pub preset: String,
+    /// Extra x264 options as `key=value:key=value` (ffmpeg's `-x264-params`), applied
+    /// over the preset; empty for none. The default, `subme=1`, takes a quarter less
+    /// encoder time than plain `veryfast` for files about 9% larger at the same crf
+    /// (SSIM 0.99801 against 0.99807 on the 10 s benchmark of docs/performance.md).
+    pub x264_params: String,
     /// What [`VideoEncoder::push_frame`] takes (default RGB24).
     pub input: PixelFormat,
 }
@@ -80,6 +87,7 @@ impl VideoSpec {
             audio: None,
             crf: 20,
             preset: "veryfast".into(),
+            x264_params: DEFAULT_X264_PARAMS.into(),
             input: PixelFormat::Rgb24,
         }
     }
@@ -135,6 +143,24 @@ impl VideoSpec {
                 "unknown x264 preset {:?}; one of {}",
                 self.preset,
                 X264_PRESETS.join(", ")
+            ));
+        }
+        let key_value = |kv: &str| {
+            let mut it = kv.splitn(2, '=');
+            let key = it.next().unwrap_or("");
+            !key.is_empty()
+                && key
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+                && it.next().map_or(true, |v| {
+                    v.chars()
+                        .all(|c| c.is_ascii_alphanumeric() || "-_.,+/".contains(c))
+                })
+        };
+        if !self.x264_params.is_empty() && !self.x264_params.split(':').all(key_value) {
+            return bad(format!(
+                "x264 options {:?} are not key=value pairs separated by ':' (e.g. \"subme=1:ref=2\")",
+                self.x264_params
             ));
         }
         if let Some(a) = &self.audio {
@@ -228,6 +254,9 @@ impl VideoEncoder {
             &spec.preset,
         ]);
         cmd.arg("-crf").arg(spec.crf.to_string());
+        if !spec.x264_params.is_empty() {
+            cmd.arg("-x264-params").arg(&spec.x264_params);
+        }
         // BT.709 limited range, converted so when RGB comes in, and said so in the stream.
         if spec.input == PixelFormat::Rgb24 {
             cmd.args(["-vf", "scale=out_color_matrix=bt709:out_range=tv"]);
@@ -427,6 +456,12 @@ mod tests {
         s.preset = "warp".into();
         assert!(matches!(s.validate(), Err(MediaError::Invalid(_))));
         s.preset = "veryfast".into();
+        s.x264_params = "subme=1:ref".into();
+        assert!(s.validate().is_ok());
+        s.x264_params = "subme=1;rm -rf".into();
+        assert!(s.validate().unwrap_err().to_string().contains("key=value"));
+        s.x264_params = String::new();
+        assert!(s.validate().is_ok());
         s.crf = 60;
         assert!(s.validate().is_err());
         let s = VideoSpec::new(64, 48, 30, 0);

@@ -97,35 +97,45 @@ impl Yuv420 {
         let cw = w.div_ceil(2);
         let (ys, chroma) = self.data.split_at_mut(luma);
         let (cbs, crs) = chroma.split_at_mut(Self::chroma_len(self.width, self.height));
-        for y in y0..y1 {
-            let src = &rgb[(y * w + x0) * 3..(y * w + x1) * 3];
-            let dst = &mut ys[y * w + x0..y * w + x1];
-            for (d, p) in dst.iter_mut().zip(src.chunks_exact(3)) {
-                let (r, g, b) = (p[0] as i32, p[1] as i32, p[2] as i32);
-                *d = ((Y_R * r + Y_G * g + Y_B * b + (16 << 16) + (1 << 15)) >> 16) as u8;
-            }
-        }
+        // Rows in pairs (a chroma row each), columns in pairs (a chroma block each); an
+        // odd last row or column repeats its pixel into the block.
         for cy in y0 / 2..y1.div_ceil(2) {
-            let rows = [2 * cy, (2 * cy + 1).min(h - 1)];
+            let (ya, yb) = (2 * cy, (2 * cy + 1).min(h - 1));
+            let (ra, rb) = (&rgb[ya * w * 3..][..w * 3], &rgb[yb * w * 3..][..w * 3]);
+            luma_row(&ra[3 * x0..3 * x1], &mut ys[ya * w + x0..ya * w + x1]);
+            if yb != ya {
+                luma_row(&rb[3 * x0..3 * x1], &mut ys[yb * w + x0..yb * w + x1]);
+            }
+            let cbr = &mut cbs[cy * cw..][..cw];
+            let crr = &mut crs[cy * cw..][..cw];
             for cx in x0 / 2..x1.div_ceil(2) {
-                let cols = [2 * cx, (2 * cx + 1).min(w - 1)];
-                let (mut r, mut g, mut b) = (0i32, 0i32, 0i32);
-                for yy in rows {
-                    for xx in cols {
-                        let p = &rgb[(yy * w + xx) * 3..][..3];
-                        r += p[0] as i32;
-                        g += p[1] as i32;
-                        b += p[2] as i32;
-                    }
-                }
-                // The sum of four (a repeated edge pixel counts twice): 18 bits.
+                let (xa, xb) = (6 * cx, 3 * (2 * cx + 1).min(w - 1));
+                let sum = |k: usize| -> i32 {
+                    ra[xa + k] as i32 + ra[xb + k] as i32 + rb[xa + k] as i32 + rb[xb + k] as i32
+                };
+                let (r, g, b) = (sum(0), sum(1), sum(2));
+                // The sum of four: 18 fractional bits.
                 let c = |kr: i32, kg: i32, kb: i32| {
                     ((kr * r + kg * g + kb * b + (128 << 18) + (1 << 17)) >> 18).clamp(0, 255) as u8
                 };
-                cbs[cy * cw + cx] = c(CB_R, CB_G, CB_B);
-                crs[cy * cw + cx] = c(CR_R, CR_G, CR_B);
+                cbr[cx] = c(CB_R, CB_G, CB_B);
+                crr[cx] = c(CR_R, CR_G, CR_B);
             }
         }
+    }
+}
+
+/// Luma of a row of RGB pixels (`out.len() * 3 == rgb.len()`).
+fn luma_row(rgb: &[u8], out: &mut [u8]) {
+    #[inline(always)]
+    fn luma(r: u8, g: u8, b: u8) -> u8 {
+        let (r, g, b) = (r as i32, g as i32, b as i32);
+        ((Y_R * r + Y_G * g + Y_B * b + (16 << 16) + (1 << 15)) >> 16) as u8
+    }
+    let n = out.len();
+    let rgb = &rgb[..3 * n];
+    for i in 0..n {
+        out[i] = luma(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]);
     }
 }
 

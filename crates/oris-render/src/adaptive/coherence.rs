@@ -106,7 +106,7 @@ impl Renderer {
                 .zip(&seq.verts)
                 .map(|(a, b)| !a.same_as(b)),
         );
-        let nb = self.bins.len();
+        let nb = opts.height.div_ceil(BAND_ROWS) as usize;
         seq.spans.clear();
         seq.spans.resize(nb, (i32::MAX, i32::MIN));
         let r = BAND_ROWS as i32;

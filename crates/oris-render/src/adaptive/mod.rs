@@ -220,7 +220,7 @@ pub struct Renderer {
     part_near: Vec<f32>,
     part_hidden: Vec<u8>,
     flagged: usize,
-    stage: [f64; 7],
+    stage: [f64; 8],
     /// The last frame of [`Renderer::render_next`] and what it was drawn from.
     seq: coherence::Sequence,
 }
@@ -237,11 +237,13 @@ impl Renderer {
     }
 
     /// Where the last frame's time went, in milliseconds: vertices (camera space,
-    /// normals, projection), triangle set-up, binning, visibility at pixel centres, edge
-    /// detection, coverage samples in edge pixels, shading and writing.
-    pub fn last_stage_ms(&self) -> [(&'static str, f64); 7] {
+    /// normals, projection), what changed since the previous frame (only in
+    /// [`Renderer::render_next`]), triangle set-up, binning, visibility at pixel
+    /// centres, edge detection, coverage samples in edge pixels, shading and writing.
+    pub fn last_stage_ms(&self) -> [(&'static str, f64); 8] {
         let names = [
             "vertices",
+            "changes",
             "setup",
             "bin",
             "visibility",
@@ -345,25 +347,28 @@ impl Renderer {
         if self.parts.triangles != mesh.triangles || self.parts.vertices != positions.len() {
             self.parts = Parts::shared(&mesh.triangles, positions.len());
         }
-        self.stage = [0.0; 7];
+        self.stage = [0.0; 8];
         let mut clock = std::time::Instant::now();
-        let mut lap = |st: &mut [f64; 7], k: usize| {
+        let mut lap = |st: &mut [f64; 8], k: usize| {
             let now = std::time::Instant::now();
             st[k] += (now - clock).as_secs_f64() * 1e3;
             clock = now;
         };
         self.project(positions, &mesh.triangles, camera, w, h, s);
         lap(&mut self.stage, 0);
-        self.setup(mesh, w, h, s);
-        lap(&mut self.stage, 1);
-        self.bin(h);
         // Which columns of each band to redraw (all, unless the last frame of the
-        // sequence allows less).
+        // sequence allows less); then only the triangles reaching them are set up.
         let partial = coherent && self.changed_spans(mesh, camera, opts);
         if coherent {
             self.seq.full = !partial;
         }
+        lap(&mut self.stage, 1);
+        let spans = std::mem::take(&mut self.seq.spans);
+        self.setup(mesh, w, h, s, partial.then_some(&spans[..]));
+        self.seq.spans = spans;
         lap(&mut self.stage, 2);
+        self.bin(h);
+        lap(&mut self.stage, 3);
 
         let looks = Material::ALL.map(|m| Prepared::from_look(&opts.palette.look(m)));
         let bg_lin = Vec3::from(opts.background.map(shade::srgb_to_linear));
@@ -396,7 +401,7 @@ impl Renderer {
             };
             if self.bins[b].is_empty() {
                 for row in band_out.chunks_exact_mut(row_bytes) {
-                    row.copy_from_slice(&self.bg_row);
+                    row[ox0 * 3..ox1 * 3].copy_from_slice(&self.bg_row[ox0 * 3..ox1 * 3]);
                 }
                 continue;
             }
@@ -423,16 +428,16 @@ impl Renderer {
                 continue;
             }
             self.raster_band(&band);
-            lap(&mut self.stage, 3);
-            let n_flagged = if s > 1 { self.flag_band(&band) } else { 0 };
             lap(&mut self.stage, 4);
+            let n_flagged = if s > 1 { self.flag_band(&band) } else { 0 };
+            lap(&mut self.stage, 5);
             if n_flagged > 0 {
                 self.flagged += n_flagged;
                 self.subsample_band(&band, n_flagged);
             }
-            lap(&mut self.stage, 5);
-            self.shade_band(&band, &looks, bg_lin, band_out);
             lap(&mut self.stage, 6);
+            self.shade_band(&band, &looks, bg_lin, band_out);
+            lap(&mut self.stage, 7);
         }
         if coherent {
             self.remember(mesh, camera, opts);

@@ -142,10 +142,39 @@ impl Renderer {
                 }
             }
         }
+        // The pixel box of each closed part tested for occlusion: the pixels its projected
+        // vertices fall in (so every pixel its drawn triangles touch), clipped to the image.
+        self.part_box.clear();
+        self.part_box
+            .resize(closed, [i32::MAX, i32::MIN, i32::MAX, i32::MIN]);
+        for (v, &part) in self.verts.iter().zip(&parts.vertex_part) {
+            let part = part as usize;
+            if part < closed && v.ok && self.part_cull[part] != Cull::None {
+                let (x, y) = (v.fx.div_euclid(ONE) as i32, v.fy.div_euclid(ONE) as i32);
+                let b = &mut self.part_box[part];
+                *b = [b[0].min(x), b[1].max(x), b[2].min(y), b[3].max(y)];
+            }
+        }
+        let (wi, hi) = (w as i32, h as i32);
+        for b in &mut self.part_box {
+            if b[0] <= b[1] {
+                *b = [b[0].max(0), b[1].min(wi - 1), b[2].max(0), b[3].min(hi - 1)];
+            }
+        }
     }
 
+    /// Set up the triangles; with `spans` (a frame redrawing only those columns per
+    /// band, see `coherence`), only those whose box meets a band's columns grown by one,
+    /// in the bands whose visibility rows it reaches.
     #[inline(never)]
-    pub(super) fn setup(&mut self, mesh: &TriMesh, w: u32, h: u32, s: u32) {
+    pub(super) fn setup(
+        &mut self,
+        mesh: &TriMesh,
+        w: u32,
+        h: u32,
+        s: u32,
+        spans: Option<&[(i32, i32)]>,
+    ) {
         self.rtris.clear();
         self.stris.clear();
         self.topo.clear();
@@ -157,23 +186,32 @@ impl Renderer {
             topo,
             parts,
             part_cull,
-            part_box,
             focal_px,
             ..
         } = self;
-        part_box.clear();
-        part_box.resize(closed, [i32::MAX, i32::MIN, i32::MAX, i32::MIN]);
-        let mut sink = Sink {
-            rtris,
-            stris,
-            topo,
-            boxes: part_box,
+        let mut sink = Sink { rtris, stris, topo };
+        let rows = super::BAND_ROWS as i64;
+        let needed = |v: [&PVert; 3]| -> bool {
+            let Some(spans) = spans else {
+                return true;
+            };
+            let px = |f: i64| f.div_euclid(ONE);
+            let x_lo = px(v[0].fx.min(v[1].fx).min(v[2].fx));
+            let x_hi = px(v[0].fx.max(v[1].fx).max(v[2].fx));
+            let y_lo = (px(v[0].fy.min(v[1].fy).min(v[2].fy)) - 1).max(0) / rows;
+            let y_hi = (px(v[0].fy.max(v[1].fy).max(v[2].fy)) + 1) / rows;
+            if y_hi < 0 || y_lo >= spans.len() as i64 {
+                return false;
+            }
+            spans[y_lo as usize..=(y_hi as usize).min(spans.len() - 1)]
+                .iter()
+                .any(|&(lo, hi)| lo <= hi && x_hi >= lo as i64 - 1 && x_lo <= hi as i64 + 1)
         };
         for (t, tri) in mesh.triangles.iter().enumerate() {
             let v = tri.map(|i| &verts[i as usize]);
             let mat = mesh.materials.get(t).copied().unwrap_or(Material::Skin) as u8;
             if v[0].front && v[1].front && v[2].front {
-                if v[0].ok && v[1].ok && v[2].ok {
+                if v[0].ok && v[1].ok && v[2].ok && needed(v) {
                     let part = parts.tri_part[t] as usize;
                     let cull = if part < closed {
                         part_cull[part]
@@ -212,8 +250,6 @@ struct Sink<'a> {
     rtris: &'a mut Vec<RTri>,
     stris: &'a mut Vec<STri>,
     topo: &'a mut Vec<Topo>,
-    /// Pixel boxes of the closed parts tested for occlusion.
-    boxes: &'a mut Vec<[i32; 4]>,
 }
 
 /// Near-plane clipping (Sutherland-Hodgman) of a triangle with a vertex behind it.
@@ -348,15 +384,6 @@ fn push_tri(
         y0: py[0],
         part,
     });
-    if part != NONE {
-        let b = &mut sink.boxes[part as usize];
-        *b = [
-            b[0].min(pb[0] as i32),
-            b[1].max(pb[1] as i32),
-            b[2].min(pb[2] as i32),
-            b[3].max(pb[3] as i32),
-        ];
-    }
     sink.stris.push(STri {
         n0: wn[0].into(),
         nx: (e0 * a0 + e1 * a1).into(),
