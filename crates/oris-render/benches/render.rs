@@ -10,6 +10,8 @@
 //!     (one call = two frames);
 //!   - `reference-ss3`: [`render_supersampled`], full 3 x 3 supersampling (the renderer
 //!     before the edge-adaptive one; kept as the test reference).
+//! * `render_sequence_1280x720`: 30 frames of speech-like motion drawn in full
+//!   (`render_into`) and with frame-to-frame coherence (`render_next`).
 //! * `render_canonical_front`: the raw MediaPipe mesh from the shared data (`$ORIS_SHARED`,
 //!   else `shared/` beside the checkout); skipped when that is missing.
 
@@ -104,5 +106,64 @@ fn canonical(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, prepared, canonical);
+/// Two seconds of speech-like motion at 30 fps (jaw and lips cycling at syllable rate, a
+/// steady smile, one blink), 1280x720 with `RenderOptions::video`, every second frame as
+/// one of two video workers sees it.
+fn speech_sequence(face: &Face) -> Vec<Vec<glam::Vec3>> {
+    let rig = Rig::default_for(face);
+    let field = PoseField::new(face, &rig);
+    (0..60)
+        .step_by(2)
+        .map(|i| {
+            let t = i as f32 / 30.0;
+            let syl = (t * 4.0 * std::f32::consts::TAU).sin() * 0.5 + 0.5;
+            let mut pose = Pose::neutral(&rig);
+            let mut set = |n: &str, v: f32| pose.set(&rig, n, v).expect("control");
+            set("jaw", 0.1 + 0.35 * syl);
+            set("orbicularis_oris", 0.4 * (1.0 - syl));
+            set("depressor_labii_inferioris_left", 0.2 * syl);
+            set("depressor_labii_inferioris_right", 0.2 * syl);
+            set("zygomatic_major_left", 0.3);
+            set("zygomatic_major_right", 0.3);
+            let blink = (1.0 - ((t - 1.0) / 0.1).abs()).max(0.0);
+            set("upper_lid_left", blink);
+            set("upper_lid_right", blink);
+            field.evaluate(&rig, &pose)
+        })
+        .collect()
+}
+
+/// Drawing a speech sequence frame after frame: full renders against
+/// [`Renderer::render_next`], which redraws only what changed (the same bytes).
+fn sequence(c: &mut Criterion) {
+    let face = Face::canonical();
+    let frames = speech_sequence(&face);
+    let opts = RenderOptions::video(1280, 720);
+    let cam = Camera::preset(View::Front, face.skin_bounds, opts.aspect());
+    let mut group = c.benchmark_group("render_sequence_1280x720");
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(6));
+    let mut renderer = Renderer::new();
+    let mut buf = vec![0u8; 1280 * 720 * 3];
+    group.bench_function("30-frames-full", |b| {
+        b.iter(|| {
+            for f in &frames {
+                renderer.render_into(&face.mesh, f, &cam, &opts, &mut buf);
+            }
+        })
+    });
+    let mut coherent = Renderer::new();
+    group.bench_function("30-frames-coherent", |b| {
+        b.iter(|| {
+            for f in &frames {
+                coherent.render_next(&face.mesh, f, &cam, &opts);
+            }
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, prepared, canonical, sequence);
 criterion_main!(benches);

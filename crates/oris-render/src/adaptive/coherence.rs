@@ -34,6 +34,9 @@ use crate::camera::Camera;
 use crate::RenderOptions;
 use oris_core::mesh::{Material, TriMesh};
 
+/// No rectangle.
+const EMPTY: [i32; 4] = [i32::MAX, i32::MIN, i32::MAX, i32::MIN];
+
 /// What the last frame of a sequence was drawn from, and the frame itself.
 #[derive(Default)]
 pub(super) struct Sequence {
@@ -46,8 +49,9 @@ pub(super) struct Sequence {
     key: Option<Key>,
     /// Per vertex: differs from the last frame.
     moved: Vec<bool>,
-    /// Per band, the inclusive output columns to redraw (`lo > hi`: none).
-    pub(super) spans: Vec<(i32, i32)>,
+    /// Per band, the inclusive output rectangle to redraw, `[x0, x1, y0, y1]` (`x0 > x1`:
+    /// none).
+    pub(super) spans: Vec<[i32; 4]>,
     /// The last frame was drawn in full.
     pub(super) full: bool,
 }
@@ -58,18 +62,13 @@ impl Sequence {
         let Some(k) = &self.key else {
             return Vec::new();
         };
-        let (w, h) = (k.opts.width, k.opts.height);
         if self.full {
-            return vec![[0, 0, w, h]];
+            return vec![[0, 0, k.opts.width, k.opts.height]];
         }
         self.spans
             .iter()
-            .enumerate()
-            .filter(|(_, s)| s.0 <= s.1)
-            .map(|(b, s)| {
-                let y0 = b as u32 * BAND_ROWS;
-                [s.0 as u32, y0, s.1 as u32 + 1, (y0 + BAND_ROWS).min(h)]
-            })
+            .filter(|s| s[0] <= s[1])
+            .map(|s| [s[0] as u32, s[2] as u32, s[1] as u32 + 1, s[3] as u32 + 1])
             .collect()
     }
 }
@@ -108,16 +107,23 @@ impl Renderer {
         );
         let nb = opts.height.div_ceil(BAND_ROWS) as usize;
         seq.spans.clear();
-        seq.spans.resize(nb, (i32::MAX, i32::MIN));
+        seq.spans.resize(nb, EMPTY);
         let r = BAND_ROWS as i32;
         // Columns x0..=x1 of rows y0..=y1 (clamped to the image) are redrawn.
-        let mark = |spans: &mut [(i32, i32)], [x0, x1, y0, y1]: [i32; 4]| {
+        let mark = |spans: &mut [[i32; 4]], [x0, x1, y0, y1]: [i32; 4]| {
             let (x0, x1, y0, y1) = (x0.max(0), x1.min(w - 1), y0.max(0), y1.min(h - 1));
             if x0 > x1 || y0 > y1 {
                 return;
             }
-            for s in &mut spans[(y0 / r) as usize..=(y1 / r) as usize] {
-                *s = (s.0.min(x0), s.1.max(x1));
+            for b in y0 / r..=y1 / r {
+                let s = &mut spans[b as usize];
+                let (b0, b1) = (b * r, b * r + r - 1);
+                *s = [
+                    s[0].min(x0),
+                    s[1].max(x1),
+                    s[2].min(y0.max(b0)),
+                    s[3].max(y1.min(b1)),
+                ];
             }
         };
         let recull: Vec<bool> = (0..closed)
@@ -167,24 +173,24 @@ impl Renderer {
                 }
             }
         }
-        // A part box meeting a band's interval (in the rows the band's hidden test
-        // reads) joins it, until no interval grows.
+        // A part box meeting a band's rectangle joins it, with all of the band's rows
+        // (which its hidden test reads), until no rectangle grows.
         for (b, span) in seq.spans.iter_mut().enumerate() {
-            if span.0 > span.1 {
+            if span[0] > span[1] {
                 continue;
             }
-            let (ry0, ry1) = ((b as i32 * r - 1).max(0), ((b as i32 + 1) * r).min(h - 1));
+            let (b0, b1) = (b as i32 * r, ((b as i32 + 1) * r - 1).min(h - 1));
             loop {
                 let before = *span;
                 for p in 0..closed {
                     let bx = self.part_box[p];
                     if tested(self.part_cull[p])
-                        && bx[2] <= ry1
-                        && bx[3] >= ry0
-                        && bx[0] <= span.1
-                        && bx[1] >= span.0
+                        && bx[2] <= span[3]
+                        && bx[3] >= span[2]
+                        && bx[0] <= span[1]
+                        && bx[1] >= span[0]
                     {
-                        *span = (span.0.min(bx[0].max(0)), span.1.max(bx[1].min(w - 1)));
+                        *span = [span[0].min(bx[0]), span[1].max(bx[1]), b0, b1];
                     }
                 }
                 if *span == before {

@@ -251,16 +251,19 @@ impl Renderer {
                         // Edge functions at the pixel's top-left corner (pixel fixed point),
                         // scaled to the fine grid; the largest sample offset says whether
                         // any sample of the pixel can be inside.
+                        // First: every sample already nearer than the triangle's nearest
+                        // vertex (behind lips and cheeks, most tests end here).
+                        let sl = slot[lr * wu + px] as usize;
+                        if slot_min[sl] > t.zmax {
+                            continue;
+                        }
                         let (cx, cy) = (px as i64 * ONE, py as i64 * ONE);
                         let ec: [i64; 3] = std::array::from_fn(|k| {
                             (ex[k] * (cy - ay[k]) - ey[k] * (cx - ax[k])) * ss
                         });
                         let outside =
                             ((ec[0] + omax[0]) | (ec[1] + omax[1]) | (ec[2] + omax[2])) < 0;
-                        let sl = slot[lr * wu + px] as usize;
-                        // ... or every sample already nearer than the triangle's nearest
-                        // vertex: one branch for both.
-                        if outside | (slot_min[sl] > t.zmax) {
+                        if outside {
                             continue;
                         }
                         if !prepared {

@@ -387,18 +387,19 @@ impl Renderer {
         self.flagged = 0;
         let row_bytes = wu * 3;
         for b in 0..self.bins.len() {
-            let y0 = b as u32 * BAND_ROWS;
-            let y1 = (y0 + BAND_ROWS).min(h);
-            let band_out = &mut out[y0 as usize * row_bytes..y1 as usize * row_bytes];
+            // The output rectangle: the whole band in a full frame.
+            let (mut y0, mut y1) = (b as u32 * BAND_ROWS, ((b as u32 + 1) * BAND_ROWS).min(h));
             let (ox0, ox1) = if partial {
-                let (lo, hi) = self.seq.spans[b];
+                let [lo, hi, r0, r1] = self.seq.spans[b];
                 if lo > hi {
                     continue; // nothing here changed
                 }
+                (y0, y1) = (r0 as u32, r1 as u32 + 1);
                 (lo as usize, hi as usize + 1)
             } else {
                 (0, wu)
             };
+            let band_out = &mut out[y0 as usize * row_bytes..y1 as usize * row_bytes];
             if self.bins[b].is_empty() {
                 for row in band_out.chunks_exact_mut(row_bytes) {
                     row[ox0 * 3..ox1 * 3].copy_from_slice(&self.bg_row[ox0 * 3..ox1 * 3]);

@@ -173,7 +173,7 @@ impl Renderer {
         w: u32,
         h: u32,
         s: u32,
-        spans: Option<&[(i32, i32)]>,
+        spans: Option<&[[i32; 4]]>,
     ) {
         self.rtris.clear();
         self.stris.clear();
@@ -198,14 +198,22 @@ impl Renderer {
             let px = |f: i64| f.div_euclid(ONE);
             let x_lo = px(v[0].fx.min(v[1].fx).min(v[2].fx));
             let x_hi = px(v[0].fx.max(v[1].fx).max(v[2].fx));
-            let y_lo = (px(v[0].fy.min(v[1].fy).min(v[2].fy)) - 1).max(0) / rows;
-            let y_hi = (px(v[0].fy.max(v[1].fy).max(v[2].fy)) + 1) / rows;
-            if y_hi < 0 || y_lo >= spans.len() as i64 {
+            let y_lo = px(v[0].fy.min(v[1].fy).min(v[2].fy));
+            let y_hi = px(v[0].fy.max(v[1].fy).max(v[2].fy));
+            let (b_lo, b_hi) = ((y_lo - 1).max(0) / rows, (y_hi + 1) / rows);
+            if b_hi < 0 || b_lo >= spans.len() as i64 {
                 return false;
             }
-            spans[y_lo as usize..=(y_hi as usize).min(spans.len() - 1)]
+            // The rectangle grown by one pixel: the visibility a band computes.
+            spans[b_lo as usize..=(b_hi as usize).min(spans.len() - 1)]
                 .iter()
-                .any(|&(lo, hi)| lo <= hi && x_hi >= lo as i64 - 1 && x_lo <= hi as i64 + 1)
+                .any(|r| {
+                    r[0] <= r[1]
+                        && x_hi >= r[0] as i64 - 1
+                        && x_lo <= r[1] as i64 + 1
+                        && y_hi >= r[2] as i64 - 1
+                        && y_lo <= r[3] as i64 + 1
+                })
         };
         for (t, tri) in mesh.triangles.iter().enumerate() {
             let v = tri.map(|i| &verts[i as usize]);
@@ -357,8 +365,8 @@ fn push_tri(
         last(y_max, h) as i32,
     ];
     let area = area.abs() as f32;
-    let px = fx.map(|x| x as f32 / SUB);
-    let py = fy.map(|y| y as f32 / SUB);
+    let px = [fx[0] as f32 / SUB, fx[1] as f32 / SUB, fx[2] as f32 / SUB];
+    let py = [fy[0] as f32 / SUB, fy[1] as f32 / SUB, fy[2] as f32 / SUB];
     let sc = SUB * SUB / area;
     // Barycentric planes of vertices 0 and 1 relative to vertex 0 (l0 = 1, l1 = 0 there).
     let (a0, b0) = (-(py[2] - py[1]) * sc, (px[2] - px[1]) * sc);
@@ -370,14 +378,20 @@ fn push_tri(
         iz[0],
     ];
     let sign = if back { -1.0 } else { 1.0 };
-    let wn = [0, 1, 2].map(|k| v[k].n * (iz[k] * sign));
+    // (Written out: `array::map` here was left as a call whose result the loads after
+    // it could not forward, a fifth of this function's time.)
+    let wn = [
+        v[0].n * (iz[0] * sign),
+        v[1].n * (iz[1] * sign),
+        v[2].n * (iz[2] * sign),
+    ];
     let (e0, e1) = (wn[0] - wn[2], wn[1] - wn[2]);
     let look = if back { CAVITY } else { mat };
     sink.rtris.push(RTri {
-        fx: fx.map(|v| v as i32),
-        fy: fy.map(|v| v as i32),
+        fx: [fx[0] as i32, fx[1] as i32, fx[2] as i32],
+        fy: [fy[0] as i32, fy[1] as i32, fy[2] as i32],
         cb,
-        pb: pb.map(|b| b as i32),
+        pb: [pb[0] as i32, pb[1] as i32, pb[2] as i32, pb[3] as i32],
         d,
         zmax: iz[0].max(iz[1]).max(iz[2]),
         x0: px[0],

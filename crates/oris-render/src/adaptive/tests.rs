@@ -156,10 +156,11 @@ fn coherent_frames_equal_full_renders() {
 
 /// A closed part (a cube) behind an occluder with a square hole; a separate plug moves
 /// into the hole, leaving cracks thinner than a pixel that hold coverage samples but no
-/// pixel centre. Once plugged, every centre over the cube is nearer, so the cube is
-/// hidden in those bands and the crack samples show the background, although the plug's
-/// move redraws only a small part of the cube's box: the coherent frame must widen it
-/// to the cube's box to decide the same.
+/// pixel centre. Once plugged, every centre over the cube is nearer in the band below
+/// the hole's middle, so the cube is hidden there and the crack samples show the
+/// background; in the band above, a second hole keeps the cube shown. The plug's move
+/// redraws only a little of the cube's box: the coherent frame must widen it to the
+/// cube's box and the bands' full rows to decide the same.
 #[test]
 fn coherent_frames_keep_the_hidden_state_of_closed_parts() {
     let mut mesh = TriMesh::default();
@@ -188,20 +189,23 @@ fn coherent_frames_keep_the_hidden_state_of_closed_parts() {
                 .push(if out { t } else { [t[0], t[2], t[1]] });
         }
     }
-    // the occluder at z = 0: a 3 x 3 grid of cells with the middle one left open
-    let grid = [-9.0f32, -1.0, 1.0, 9.0];
+    // the occluder at z = 0: a grid of cells with the hole (x, y in [-1, 1]) left open,
+    // and a second, small hole over the cube (pixel rows 74..80, in the band above the
+    // middle of the first) that stays open
+    let gx = [-9.0f32, -1.0, -0.5, 0.5, 1.0, 9.0];
+    let gy = [-9.0f32, -1.0, 1.0, 2.0, 2.6, 9.0];
     let base = mesh.positions.len() as u32;
-    for y in grid {
-        for x in grid {
+    for y in gy {
+        for x in gx {
             mesh.positions.push(Vec3::new(x, y, 0.0));
         }
     }
-    for cy in 0..3u32 {
-        for cx in 0..3u32 {
-            if (cx, cy) == (1, 1) {
+    for cy in 0..5u32 {
+        for cx in 0..5u32 {
+            if (1..4).contains(&cx) && cy == 1 || (cx, cy) == (2, 3) {
                 continue;
             }
-            let v = |x: u32, y: u32| base + y * 4 + x;
+            let v = |x: u32, y: u32| base + y * 6 + x;
             let (a, b, c, d) = (v(cx, cy), v(cx + 1, cy), v(cx + 1, cy + 1), v(cx, cy + 1));
             mesh.triangles.push([a, b, c]);
             mesh.triangles.push([a, c, d]);
