@@ -93,50 +93,71 @@ impl Yuv420 {
         // Whole blocks: an end inside the image grows to even (an odd end is below n).
         let grow = |e: usize, n: usize| if e == n { n } else { (e + 1) & !1 };
         let (x1, y1) = (grow(x1, w), grow(y1, h));
-        let luma = w * h;
+        let luma_len = w * h;
         let cw = w.div_ceil(2);
-        let (ys, chroma) = self.data.split_at_mut(luma);
-        let (cbs, crs) = chroma.split_at_mut(Self::chroma_len(self.width, self.height));
+        let (ys, planes) = self.data.split_at_mut(luma_len);
+        let (cbs, crs) = planes.split_at_mut(Self::chroma_len(self.width, self.height));
         // Rows in pairs (a chroma row each), columns in pairs (a chroma block each); an
-        // odd last row or column repeats its pixel into the block.
+        // odd last row or column repeats its pixel into the block. x0 is even and x1 even
+        // or w, so the blocks cover exactly the rectangle's columns.
+        let (c0, c1) = (x0 / 2, x1.div_ceil(2));
+        // Blocks of two columns, then a last one-column block at an odd edge.
+        let inner = (x1 / 2).min(w / 2);
         for cy in y0 / 2..y1.div_ceil(2) {
             let (ya, yb) = (2 * cy, (2 * cy + 1).min(h - 1));
             let (ra, rb) = (&rgb[ya * w * 3..][..w * 3], &rgb[yb * w * 3..][..w * 3]);
-            luma_row(&ra[3 * x0..3 * x1], &mut ys[ya * w + x0..ya * w + x1]);
-            if yb != ya {
-                luma_row(&rb[3 * x0..3 * x1], &mut ys[yb * w + x0..yb * w + x1]);
-            }
+            let (top, bottom) = ys.split_at_mut(yb.max(ya + 1) * w);
+            let la = &mut top[ya * w..][..w];
             let cbr = &mut cbs[cy * cw..][..cw];
             let crr = &mut crs[cy * cw..][..cw];
-            for cx in x0 / 2..x1.div_ceil(2) {
-                let (xa, xb) = (6 * cx, 3 * (2 * cx + 1).min(w - 1));
+            let pairs = ra[6 * c0..6 * inner]
+                .chunks_exact(6)
+                .zip(rb[6 * c0..6 * inner].chunks_exact(6));
+            let blocks = cbr[c0..inner].iter_mut().zip(&mut crr[c0..inner]);
+            let lumas = la[2 * c0..2 * inner].chunks_exact_mut(2);
+            for (((cb, cr), (pa, pb)), l) in blocks.zip(pairs).zip(lumas) {
+                l[0] = luma(pa[0], pa[1], pa[2]);
+                l[1] = luma(pa[3], pa[4], pa[5]);
                 let sum = |k: usize| -> i32 {
-                    ra[xa + k] as i32 + ra[xb + k] as i32 + rb[xa + k] as i32 + rb[xb + k] as i32
+                    pa[k] as i32 + pa[k + 3] as i32 + pb[k] as i32 + pb[k + 3] as i32
                 };
-                let (r, g, b) = (sum(0), sum(1), sum(2));
-                // The sum of four: 18 fractional bits.
-                let c = |kr: i32, kg: i32, kb: i32| {
-                    ((kr * r + kg * g + kb * b + (128 << 18) + (1 << 17)) >> 18).clamp(0, 255) as u8
-                };
-                cbr[cx] = c(CB_R, CB_G, CB_B);
-                crr[cx] = c(CR_R, CR_G, CR_B);
+                (*cb, *cr) = chroma(sum(0), sum(1), sum(2));
+            }
+            let last = 3 * (w - 1);
+            if c1 > inner {
+                la[w - 1] = luma(ra[last], ra[last + 1], ra[last + 2]);
+                let sum = |k: usize| -> i32 { 2 * (ra[last + k] as i32 + rb[last + k] as i32) };
+                (cbr[inner], crr[inner]) = chroma(sum(0), sum(1), sum(2));
+            }
+            if yb != ya {
+                let lb = &mut bottom[..w];
+                let row = &rb[6 * c0..6 * inner];
+                for (o, p) in lb[2 * c0..2 * inner].iter_mut().zip(row.chunks_exact(3)) {
+                    *o = luma(p[0], p[1], p[2]);
+                }
+                if c1 > inner {
+                    lb[w - 1] = luma(rb[last], rb[last + 1], rb[last + 2]);
+                }
             }
         }
     }
 }
 
-/// Luma of a row of RGB pixels (`out.len() * 3 == rgb.len()`).
-fn luma_row(rgb: &[u8], out: &mut [u8]) {
-    #[inline(always)]
-    fn luma(r: u8, g: u8, b: u8) -> u8 {
-        let (r, g, b) = (r as i32, g as i32, b as i32);
-        ((Y_R * r + Y_G * g + Y_B * b + (16 << 16) + (1 << 15)) >> 16) as u8
-    }
-    let n = out.len();
-    let rgb = &rgb[..3 * n];
-    for i in 0..n {
-        out[i] = luma(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]);
-    }
+/// Cb and Cr of a 2 x 2 block from the sums of its four R, G and B values (18
+/// fractional bits).
+#[inline(always)]
+fn chroma(r: i32, g: i32, b: i32) -> (u8, u8) {
+    let c = |kr: i32, kg: i32, kb: i32| {
+        ((kr * r + kg * g + kb * b + (128 << 18) + (1 << 17)) >> 18).clamp(0, 255) as u8
+    };
+    (c(CB_R, CB_G, CB_B), c(CR_R, CR_G, CR_B))
+}
+
+/// Luma (limited range) of one RGB pixel.
+#[inline(always)]
+fn luma(r: u8, g: u8, b: u8) -> u8 {
+    let (r, g, b) = (r as i32, g as i32, b as i32);
+    ((Y_R * r + Y_G * g + Y_B * b + (16 << 16) + (1 << 15)) >> 16) as u8
 }
 
 #[cfg(test)]
