@@ -207,6 +207,8 @@ pub struct Renderer {
     /// 8 x 8 tiles of the band holding a flagged pixel.
     tiles: Vec<u64>,
     groups: Vec<(u32, u32, f32, f32)>,
+    /// The row's runs of one look: first column and look.
+    runs: Vec<(u32, u8)>,
     bg_row: Vec<u8>,
     focal_px: f32,
     /// The mesh's closed parts (recomputed when the triangle list changes).

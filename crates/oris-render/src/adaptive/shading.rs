@@ -47,6 +47,18 @@ struct LaneInputs<'a> {
 }
 
 impl LaneInputs<'_> {
+    /// The normal alone (the look comes from a run, see `Lanes::shade_runs`).
+    #[inline(always)]
+    fn set_normal(&mut self, i: usize, n: Vec3A) {
+        assert!(i < self.len, "lane out of range");
+        // SAFETY: the normal arrays are exactly `len` long (built by `Lanes::slices`).
+        unsafe {
+            *self.nx.get_unchecked_mut(i) = n.x;
+            *self.ny.get_unchecked_mut(i) = n.y;
+            *self.nz.get_unchecked_mut(i) = n.z;
+        }
+    }
+
     #[inline(always)]
     fn set(&mut self, i: usize, n: Vec3A, m: &Prepared) {
         assert!(i < self.len, "lane out of range");
@@ -142,16 +154,14 @@ impl Lanes {
                 &self.ny[r.clone()],
                 &self.nz[r.clone()],
             ],
-            [
+            PerLane([
                 &self.br[r.clone()],
                 &self.bg[r.clone()],
                 &self.bb[r.clone()],
-            ],
-            [
                 &self.spec[r.clone()],
                 &self.shin[r.clone()],
                 &self.lit[r.clone()],
-            ],
+            ]),
             [
                 &mut self.or[r.clone()],
                 &mut self.og[r.clone()],
@@ -159,6 +169,74 @@ impl Lanes {
             ],
         );
         if index {
+            self.index(lo, hi);
+        }
+    }
+
+    /// Light lanes `lo..hi` whose looks come in runs (`runs`: the first lane and the look
+    /// of each, in order, the first at `lo`), then their sRGB table indices. The same
+    /// bits as [`Lanes::shade`] with the looks written per lane.
+    fn shade_runs(&mut self, lo: usize, hi: usize, runs: &[(u32, u8)], looks: &[Prepared; 16]) {
+        // Each run is lit in whole blocks of eight: the lanes past its end are lit again by
+        // the next run, and those past `hi` are never read.
+        self.reserve(hi + 8);
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        {
+            if simd_avx2() {
+                // SAFETY: the CPU has AVX2 (checked by `simd_avx2`).
+                unsafe { self.shade_runs_avx2(lo, hi, runs, looks) };
+                return;
+            }
+        }
+        self.shade_runs_impl(lo, hi, runs, looks);
+    }
+
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    #[target_feature(enable = "avx2")]
+    unsafe fn shade_runs_avx2(
+        &mut self,
+        lo: usize,
+        hi: usize,
+        runs: &[(u32, u8)],
+        looks: &[Prepared; 16],
+    ) {
+        self.shade_runs_impl(lo, hi, runs, looks);
+    }
+
+    #[inline(always)]
+    fn shade_runs_impl(
+        &mut self,
+        lo: usize,
+        hi: usize,
+        runs: &[(u32, u8)],
+        looks: &[Prepared; 16],
+    ) {
+        for (k, &(start, look)) in runs.iter().enumerate() {
+            let a = start as usize;
+            let end = runs.get(k + 1).map_or(hi, |r| r.0 as usize);
+            let r = a..a + (end - a).div_ceil(8) * 8;
+            light(
+                [
+                    &self.nx[r.clone()],
+                    &self.ny[r.clone()],
+                    &self.nz[r.clone()],
+                ],
+                Uniform::of(&looks[look as usize & 15]),
+                [
+                    &mut self.or[r.clone()],
+                    &mut self.og[r.clone()],
+                    &mut self.ob[r.clone()],
+                ],
+            );
+        }
+        self.index(lo, hi);
+    }
+
+    /// sRGB table indices of lanes `lo..hi`.
+    #[inline(always)]
+    fn index(&mut self, lo: usize, hi: usize) {
+        let r = lo..hi;
+        {
             for (o, i) in [
                 (&self.or[r.clone()], &mut self.ir[r.clone()]),
                 (&self.og[r.clone()], &mut self.ig[r.clone()]),
@@ -178,7 +256,7 @@ impl Lanes {
 /// blend; a zero normal counts as facing the viewer. Each lane is plain IEEE single
 /// precision without fused multiply-add, so every vector width gives the same bits.
 #[inline(always)]
-fn light(n: [&[f32]; 3], base: [&[f32]; 3], m: [&[f32]; 3], out: [&mut [f32]; 3]) {
+fn light<M: Material>(n: [&[f32]; 3], mat: M, out: [&mut [f32]; 3]) {
     let lights = shade::lights();
     let halves = shade::half_vectors(&lights, shade::VIEWER);
     let (l1, l2) = (lights[0].dir, lights[1].dir);
@@ -187,14 +265,13 @@ fn light(n: [&[f32]; 3], base: [&[f32]; 3], m: [&[f32]; 3], out: [&mut [f32]; 3]
     let ag = shade::AMBIENT_GROUND;
     let asky = shade::AMBIENT_SKY - shade::AMBIENT_GROUND;
     let [nx, ny, nz] = n;
-    let [br, bg, bb] = base;
-    let [sp, sh, lt] = m;
     let [or, og, ob] = out;
     let len = nx.len();
-    let (ny, nz, br, bg, bb) = (&ny[..len], &nz[..len], &br[..len], &bg[..len], &bb[..len]);
-    let (sp, sh, lt) = (&sp[..len], &sh[..len], &lt[..len]);
+    let (ny, nz) = (&ny[..len], &nz[..len]);
+    let mat = mat.first(len);
     let (or, og, ob) = (&mut or[..len], &mut og[..len], &mut ob[..len]);
     for i in 0..len {
+        let [br, bg, bb, sp, sh, lt] = mat.at(i);
         let (x, y, z) = (nx[i], ny[i], nz[i]);
         let l2n = x * x + y * y + z * z;
         let ok = l2n > 1e-30 && l2n < f32::INFINITY;
@@ -212,13 +289,13 @@ fn light(n: [&[f32]; 3], base: [&[f32]; 3], m: [&[f32]; 3], out: [&mut [f32]; 3]
         let ndh1 = (x * h1.x + y * h1.y + z * h1.z).max(0.0);
         let ndh2 = (x * h2.x + y * h2.y + z * h2.z).max(0.0);
         // Schlick's x / (n - n x + x) for both lights through one division.
-        let s = sh[i];
+        let s = sh;
         let q1 = s - s * ndh1 + ndh1;
         let q2 = s - s * ndh2 + ndh2;
-        let rq = sp[i] / (q1 * q2);
+        let rq = sp / (q1 * q2);
         let s1 = if ndl1 > 0.0 { ndh1 * q2 * rq } else { 0.0 };
         let s2 = if ndl2 > 0.0 { ndh2 * q1 * rq } else { 0.0 };
-        let k = lt[i];
+        let k = lt;
         let kb = 1.0 - k;
         let dr = amb + c1.x * d1 + c2.x * d2;
         let dg = amb + c1.y * d1 + c2.y * d2;
@@ -226,9 +303,61 @@ fn light(n: [&[f32]; 3], base: [&[f32]; 3], m: [&[f32]; 3], out: [&mut [f32]; 3]
         let sr = c1.x * s1 + c2.x * s2;
         let sg = c1.y * s1 + c2.y * s2;
         let sb = c1.z * s1 + c2.z * s2;
-        or[i] = br[i] * kb + (br[i] * dr + sr) * k;
-        og[i] = bg[i] * kb + (bg[i] * dg + sg) * k;
-        ob[i] = bb[i] * kb + (bb[i] * db + sb) * k;
+        or[i] = br * kb + (br * dr + sr) * k;
+        og[i] = bg * kb + (bg * dg + sg) * k;
+        ob[i] = bb * kb + (bb * db + sb) * k;
+    }
+}
+
+/// Where [`light`] reads a lane's look: base colour, specular, shininess, lighting.
+trait Material: Copy {
+    /// The same source for the first `len` lanes (slices cut once, so the loop has no
+    /// bounds checks).
+    fn first(self, len: usize) -> Self;
+    fn at(&self, i: usize) -> [f32; 6];
+}
+
+/// One look per lane (the sample groups of flagged pixels).
+#[derive(Clone, Copy)]
+struct PerLane<'a>([&'a [f32]; 6]);
+
+impl Material for PerLane<'_> {
+    #[inline(always)]
+    fn first(self, len: usize) -> Self {
+        PerLane(self.0.map(|s| &s[..len]))
+    }
+    #[inline(always)]
+    fn at(&self, i: usize) -> [f32; 6] {
+        let [a, b, c, d, e, f] = &self.0;
+        [a[i], b[i], c[i], d[i], e[i], f[i]]
+    }
+}
+
+/// One look for every lane (a run of a row's pixels on the same material).
+#[derive(Clone, Copy)]
+struct Uniform([f32; 6]);
+
+impl Uniform {
+    fn of(m: &Prepared) -> Uniform {
+        Uniform([
+            m.base.x,
+            m.base.y,
+            m.base.z,
+            m.specular,
+            m.shininess,
+            m.lighting,
+        ])
+    }
+}
+
+impl Material for Uniform {
+    #[inline(always)]
+    fn first(self, _len: usize) -> Self {
+        self
+    }
+    #[inline(always)]
+    fn at(&self, _i: usize) -> [f32; 6] {
+        self.0
     }
 }
 
@@ -279,6 +408,7 @@ impl Renderer {
             comp_w,
             comps,
             groups,
+            runs,
             bg_row,
             ..
         } = self;
@@ -313,11 +443,16 @@ impl Renderer {
                 // then the flagged ones of each 64-column flag word redone from their
                 // samples.
                 let spare = stris.len() - 1;
+                runs.clear();
+                let mut run_look = u8::MAX;
                 for x in x0..x1 {
                     let id = ids[x];
                     let t = &stris[(id as usize).min(spare)];
-                    let m = &looks16[t.look as usize & 15];
-                    lanes.set(x, normal_at(t, x as f32 + 0.5, yc), m);
+                    if t.look != run_look {
+                        run_look = t.look;
+                        runs.push((x as u32, run_look));
+                    }
+                    lanes.set_normal(x, normal_at(t, x as f32 + 0.5, yc));
                     kind[x] = if id != NONE { KIND_DIRECT } else { KIND_BG };
                 }
                 let row_flags: usize = fr.iter().map(|w| w.count_ones() as usize).sum();
@@ -375,7 +510,9 @@ impl Renderer {
                     }
                 }
             }
-            row.shade(x0, x1, true);
+            if x0 < x1 {
+                row.shade_runs(x0, x1, runs, &looks16);
+            }
             let table = enc.table();
             let (ir, ig, ib) = (&row.ir[..wu], &row.ig[..wu], &row.ib[..wu]);
             let kind = &kind[..wu];
