@@ -36,6 +36,8 @@ use oris_core::mesh::{Material, TriMesh};
 
 /// No rectangle.
 const EMPTY: [i32; 4] = [i32::MAX, i32::MIN, i32::MAX, i32::MIN];
+/// A vertex without a pixel position in this frame or the last.
+const UNPROJECTED: [i32; 4] = [i32::MIN; 4];
 
 /// What the last frame of a sequence was drawn from, and the frame itself.
 #[derive(Default)]
@@ -47,8 +49,9 @@ pub(super) struct Sequence {
     near: Vec<f32>,
     boxes: Vec<[i32; 4]>,
     key: Option<Key>,
-    /// Per vertex: differs from the last frame.
+    /// Per vertex: differs from the last frame; the pixels it is and was in.
     moved: Vec<bool>,
+    vbox: Vec<[i32; 4]>,
     /// Per band, the inclusive output rectangle to redraw, `[x0, x1, y0, y1]` (`x0 > x1`:
     /// none).
     pub(super) spans: Vec<[i32; 4]>,
@@ -98,13 +101,23 @@ impl Renderer {
             return false;
         }
         let closed = self.parts.closed.len();
+        // Per vertex: whether it differs from the last frame, and the pixel box of where it
+        // is and was (`UNPROJECTED` when either is clipped or outside the guard band).
         seq.moved.clear();
-        seq.moved.extend(
-            self.verts
-                .iter()
-                .zip(&seq.verts)
-                .map(|(a, b)| !a.same_as(b)),
-        );
+        seq.vbox.clear();
+        let px = |v: i64| v.div_euclid(ONE) as i32;
+        for (a, b) in self.verts.iter().zip(&seq.verts) {
+            seq.moved.push(!a.same_as(b));
+            seq.vbox.push(match (a.screen(), b.screen()) {
+                (Some((ax, ay)), Some((bx, by))) => [
+                    px(ax.min(bx)),
+                    px(ax.max(bx)),
+                    px(ay.min(by)),
+                    px(ay.max(by)),
+                ],
+                _ => UNPROJECTED,
+            });
+        }
         let nb = opts.height.div_ceil(BAND_ROWS) as usize;
         seq.spans.clear();
         seq.spans.resize(nb, EMPTY);
@@ -136,25 +149,20 @@ impl Renderer {
             if !changed {
                 continue;
             }
-            let (mut x_min, mut x_max, mut y_min, mut y_max) =
-                (i64::MAX, i64::MIN, i64::MAX, i64::MIN);
-            for verts in [&self.verts, &seq.verts] {
-                for &i in tri {
-                    let Some((fx, fy)) = verts[i as usize].screen() else {
-                        return false;
-                    };
-                    x_min = x_min.min(fx);
-                    x_max = x_max.max(fx);
-                    y_min = y_min.min(fy);
-                    y_max = y_max.max(fy);
-                }
+            let [a, b, c] = tri.map(|i| seq.vbox[i as usize]);
+            if a == UNPROJECTED || b == UNPROJECTED || c == UNPROJECTED {
+                return false;
             }
             // The pixel box (as set-up computes it; the guard band keeps it in i32),
             // grown by one pixel.
-            let px = |v: i64| v.div_euclid(ONE) as i32;
             mark(
                 &mut seq.spans,
-                [px(x_min) - 1, px(x_max) + 1, px(y_min) - 1, px(y_max) + 1],
+                [
+                    a[0].min(b[0]).min(c[0]) - 1,
+                    a[1].max(b[1]).max(c[1]) + 1,
+                    a[2].min(b[2]).min(c[2]) - 1,
+                    a[3].max(b[3]).max(c[3]) + 1,
+                ],
             );
         }
         // Closed parts tested for occlusion: a part that changed redraws both boxes.
