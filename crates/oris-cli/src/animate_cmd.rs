@@ -106,7 +106,8 @@ pub struct CommonArgs {
     #[arg(long, default_value_t = 20)]
     pub crf: u8,
     /// More x264 options over the preset, `key=value:key=value` ("" for none). The
-    /// default subme=1 encodes a quarter faster for files about 9% larger.
+    /// default (full-pixel diamond motion search, no 8x8 transform, no weighted
+    /// prediction) encodes a rendered face 30% faster for files about 15% larger.
     #[arg(long, default_value = oris_media::DEFAULT_X264_PARAMS)]
     pub x264_params: String,
     /// No progress bar or messages.

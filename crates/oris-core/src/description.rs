@@ -59,6 +59,47 @@ pub struct TeethParams {
     pub lower_crown: f32,
     pub overbite: f32,
     pub overjet: f32,
+    /// How finely each tooth and each gum mound is cut (each is a small closed
+    /// superellipsoid; 28 of each).
+    #[serde(default = "Tessellation::tooth")]
+    pub tooth_mesh: Tessellation,
+    #[serde(default = "Tessellation::gum")]
+    pub gum_mesh: Tessellation,
+}
+
+/// How finely a generated closed part is cut: `rings` between its poles, `segments`
+/// around; `2 * rings * segments` triangles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tessellation {
+    pub rings: u32,
+    pub segments: u32,
+}
+
+impl Tessellation {
+    /// Teeth: enough for their rounded-box crowns in a mouth close-up.
+    pub fn tooth() -> Tessellation {
+        Tessellation {
+            rings: 6,
+            segments: 12,
+        }
+    }
+
+    /// Gums: soft mounds, mostly behind the lips.
+    pub fn gum() -> Tessellation {
+        Tessellation {
+            rings: 5,
+            segments: 10,
+        }
+    }
+
+    /// The tongue.
+    pub fn tongue() -> Tessellation {
+        Tessellation {
+            rings: 9,
+            segments: 16,
+        }
+    }
 }
 
 #[derive(Clone, Debug, Deserialize)]

@@ -36,7 +36,7 @@ const X264_PRESETS: [&str; 10] = [
 ];
 const STDERR_LINES: usize = 20;
 /// See [`VideoSpec::x264_params`].
-pub const DEFAULT_X264_PARAMS: &str = "subme=1";
+pub const DEFAULT_X264_PARAMS: &str = "subme=0:me=dia:8x8dct=0:weightp=0";
 
 /// The layout of the frames pushed to a [`VideoEncoder`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -68,9 +68,11 @@ pub struct VideoSpec {
     /// x264 preset (default "veryfast").
     pub preset: String,
     /// Extra x264 options as `key=value:key=value` (ffmpeg's `-x264-params`), applied
-    /// over the preset; empty for none. The default, `subme=1`, takes a quarter less
-    /// encoder time than plain `veryfast` for files about 9% larger at the same crf
-    /// (SSIM 0.99801 against 0.99807 on the 10 s benchmark of docs/performance.md).
+    /// over the preset; empty for none. The default ([`DEFAULT_X264_PARAMS`]) suits
+    /// rendered faces (smooth shading, small motions, no fades): full-pixel diamond
+    /// motion search, no 8x8 transform, no weighted prediction. On the 10 s benchmark of
+    /// docs/performance.md it takes 30% less encoder time than plain `veryfast` for a
+    /// file 15% larger at the same crf (PSNR 52.15 dB against 52.24 dB).
     pub x264_params: String,
     /// What [`VideoEncoder::push_frame`] takes (default RGB24).
     pub input: PixelFormat,

@@ -4,7 +4,22 @@ use oris_core::{Face, Pose, PoseField, Rig};
 use oris_render::{Camera, RenderOptions, Renderer, View};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let face = Face::canonical();
+    let mut face = Face::canonical();
+    if std::env::var_os("NOMOUTH").is_some() {
+        let keep: Vec<usize> = (0..face.mesh.triangles.len())
+            .filter(|&t| {
+                !matches!(
+                    face.mesh.materials[t],
+                    oris_core::Material::Teeth
+                        | oris_core::Material::Gums
+                        | oris_core::Material::Tongue
+                        | oris_core::Material::Cavity
+                )
+            })
+            .collect();
+        face.mesh.triangles = keep.iter().map(|&t| face.mesh.triangles[t]).collect();
+        face.mesh.materials = keep.iter().map(|&t| face.mesh.materials[t]).collect();
+    }
     let rig = Rig::default_for(&face);
     let field = PoseField::new(&face, &rig);
     let mut frames = Vec::new();

@@ -4,7 +4,7 @@
 use super::openings::{LipLine, Opening};
 use super::shapes::superellipsoid;
 use super::{Follower, JawFollow};
-use crate::description::{MouthParams, TeethParams, TongueParams};
+use crate::description::{MouthParams, TeethParams, Tessellation, TongueParams};
 use crate::mesh::{Material, TriMesh};
 use glam::{Mat3, Vec3};
 
@@ -202,7 +202,14 @@ const TOOTH_DEPTH: [f32; 7] = [0.36, 0.36, 0.5, 0.62, 0.66, 0.95, 0.92];
 /// Build one jaw's teeth (and gums) along an arch. `edge_y` is the incisal edge height,
 /// `crown` the visible crown height and `up` +1 for upper teeth (crowns rise from the edge),
 /// -1 for lower.
-fn dentition(arch: &Arch, edge_y: f32, crown: f32, up: f32, scale: f32) -> TriMesh {
+fn dentition(
+    arch: &Arch,
+    edge_y: f32,
+    crown: f32,
+    up: f32,
+    scale: f32,
+    p: &TeethParams,
+) -> TriMesh {
     let mut out = TriMesh::default();
     for side in [-1.0f32, 1.0] {
         let mut s = 0.0;
@@ -226,6 +233,7 @@ fn dentition(arch: &Arch, edge_y: f32, crown: f32, up: f32, scale: f32) -> TriMe
                 Vec3::new(0.47 * w, 0.5 * h, 0.5 * d),
                 0.35,
                 0.45,
+                p.tooth_mesh,
                 Material::Teeth,
             ));
             let gum_c = base + Vec3::Y * (up * (h + 0.12 * scale) + lift);
@@ -235,6 +243,7 @@ fn dentition(arch: &Arch, edge_y: f32, crown: f32, up: f32, scale: f32) -> TriMe
                 Vec3::new(0.56 * w, 0.3 * scale, 0.62 * d),
                 0.6,
                 0.6,
+                p.gum_mesh,
                 Material::Gums,
             ));
         }
@@ -285,13 +294,21 @@ pub fn mouthparts(
     };
     let upper_edge_y = y0 - t.show_below_lip * scale;
     let lower_edge_y = upper_edge_y + t.overbite * scale;
-    let upper_teeth = dentition(&upper_arch, upper_edge_y, t.upper_crown, 1.0, scale);
-    let lower_teeth = dentition(&lower_arch, lower_edge_y, t.lower_crown, -1.0, scale);
+    let upper_teeth = dentition(&upper_arch, upper_edge_y, t.upper_crown, 1.0, scale, t);
+    let lower_teeth = dentition(&lower_arch, lower_edge_y, t.lower_crown, -1.0, scale, t);
     // tongue: a flattened rounded body behind the lower incisors, tapering to the tip
     let tip_z = lower_arch.front_z - (TOOTH_DEPTH[0] + g.behind_teeth) * scale;
     let half = Vec3::new(g.half_width, 0.5 * g.thickness, 0.5 * g.length) * scale;
     let centre = Vec3::new(cx, lower_edge_y - 0.3 * scale - half.y, tip_z - half.z);
-    let mut tongue = superellipsoid(centre, Mat3::IDENTITY, half, 0.75, 0.8, Material::Tongue);
+    let mut tongue = superellipsoid(
+        centre,
+        Mat3::IDENTITY,
+        half,
+        0.75,
+        0.8,
+        Tessellation::tongue(),
+        Material::Tongue,
+    );
     for q in &mut tongue.positions {
         let front = ((q.z - centre.z) / half.z).clamp(-1.0, 1.0); // +1 at the tip
         let taper = 1.0 - 0.45 * smooth01(front);

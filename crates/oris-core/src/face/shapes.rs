@@ -1,6 +1,7 @@
 //! Closed shapes for the parts inside the face: latitude-longitude meshes with single pole
 //! vertices, superellipsoids (teeth, gums, tongue) and banded spheres (eyeballs).
 
+use crate::description::Tessellation;
 use crate::mesh::{Material, TriMesh};
 use glam::{Mat3, Vec3};
 
@@ -70,18 +71,22 @@ fn spow(x: f32, e: f32) -> f32 {
 
 /// A superellipsoid (rounded box for small exponents, ellipsoid for 1) with semi-axes `half`
 /// in the frame (`right`, `up`, `forward` = columns of `frame`) centred at `centre`.
+#[allow(clippy::too_many_arguments)]
 pub fn superellipsoid(
     centre: Vec3,
     frame: Mat3,
     half: Vec3,
     e_vertical: f32,
     e_around: f32,
+    tessellation: Tessellation,
     material: Material,
 ) -> TriMesh {
-    let rings: Vec<f32> = (1..10).map(|i| i as f32 / 10.0).collect();
+    let Tessellation { rings, segments } = tessellation;
+    let n = rings.max(1) + 1;
+    let rings: Vec<f32> = (1..n).map(|i| i as f32 / n as f32).collect();
     lat_long(
         &rings,
-        16,
+        segments.max(3) as usize,
         |u, v| {
             let eta = std::f32::consts::PI * (u - 0.5); // -pi/2 .. pi/2 (bottom to top)
             let om = std::f32::consts::TAU * v;
@@ -168,8 +173,13 @@ mod tests {
             Vec3::new(0.5, 0.3, 0.2),
             0.3,
             0.3,
+            Tessellation {
+                rings: 9,
+                segments: 16,
+            },
             Material::Teeth,
         );
+        assert_eq!(m.triangles.len(), 2 * 9 * 16);
         closed_and_outward(&m);
         let (lo, hi) = m.bounds();
         assert!((hi - lo - Vec3::new(1.0, 0.6, 0.4)).abs().max_element() < 1e-4);
