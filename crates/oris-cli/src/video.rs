@@ -105,6 +105,8 @@ pub fn write(out: &Path, anim: &Animation, job: &Job) -> Result<Split> {
                 );
                 Sink::Frames(FrameSequence::create(&dir, w, h)?)
             }
+            // a setting the user gave (size, crf, preset, x264 options) is refused: exit 2
+            Err(oris_media::MediaError::Invalid(m)) => return Err(crate::input_error(m)),
             Err(e) => return Err(e.into()),
         }
     } else {

@@ -103,6 +103,10 @@ fn video_lasts_as_long_as_the_audio_and_starts_with_it() {
         let audio = streams.iter().find(|s| s["codec_type"] == "audio").unwrap();
         assert_eq!(video["codec_name"], "h264");
         assert_eq!(audio["codec_name"], "aac");
+        // BT.709 limited range, and tagged so (players need not guess)
+        assert_eq!(video["pix_fmt"], "yuv420p");
+        assert_eq!(video["color_space"], "bt709");
+        assert_eq!(video["color_range"], "tv");
         let fps: f64 = fps.parse().unwrap();
         let (vd, ad) = (num(&video["duration"]), num(&audio["duration"]));
         assert!(
@@ -113,6 +117,116 @@ fn video_lasts_as_long_as_the_audio_and_starts_with_it() {
         assert!(num(&audio["start_time"]).abs() < 1e-3 && num(&video["start_time"]).abs() < 1e-3);
         let meta = std::fs::metadata(&out).unwrap();
         assert!(meta.len() > 1000);
+    }
+}
+
+/// The video's frames decode (by the tags ffmpeg reads) to the colours of the PNG frames
+/// drawn from the same animation: the YUV conversion, its matrix and range are right.
+#[test]
+fn video_colours_match_the_rendered_frames() {
+    if !have_ffmpeg() {
+        return;
+    }
+    let (tg, wav) = (shared("bobby_phones.TextGrid"), shared("bobby.wav"));
+    let (video, frames) = (tmp("colours.mp4"), tmp("colours_frames"));
+    for out in [&video, &frames] {
+        let o = oris(
+            &[
+                "animate",
+                "-t",
+                tg.to_str().unwrap(),
+                "-a",
+                wav.to_str().unwrap(),
+                "--size",
+                "320x192",
+                "--crf",
+                "12",
+                "-q",
+                "-o",
+                out.to_str().unwrap(),
+            ],
+            &[],
+        );
+        assert!(o.status.success(), "{}", err(&o));
+    }
+    let png = image::open(frames.join("frame_00010.png"))
+        .unwrap()
+        .to_rgb8();
+    let o = Command::new("ffmpeg")
+        .args(["-v", "error", "-i"])
+        .arg(&video)
+        .args([
+            "-vf",
+            "select=eq(n\\,9)",
+            "-frames:v",
+            "1",
+            "-f",
+            "rawvideo",
+            "-pix_fmt",
+            "rgb24",
+            "-",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(o.stdout.len(), png.as_raw().len());
+    // mean absolute and signed difference per channel over the face (pixels off the
+    // background); chroma subsampling at edges and compression leave about 2 levels, and
+    // ffmpeg's converter a bias of about 1
+    let bg = *png.get_pixel(0, 0);
+    let (mut abs, mut signed) = ([0f64; 3], [0f64; 3]);
+    let mut n = 0usize;
+    for (p, q) in png.pixels().zip(o.stdout.chunks_exact(3)) {
+        if *p == bg {
+            continue;
+        }
+        n += 1;
+        for k in 0..3 {
+            abs[k] += (q[k] as f64 - p.0[k] as f64).abs();
+            signed[k] += q[k] as f64 - p.0[k] as f64;
+        }
+    }
+    assert!(n > 10_000, "{n} face pixels");
+    let (abs, signed) = (abs.map(|s| s / n as f64), signed.map(|s| s / n as f64));
+    // (decoded as BT.601 instead, red is off by 5.7 on average, with a bias of -5.3)
+    assert!(
+        abs.iter().all(|&m| m < 3.0),
+        "mean |difference| per channel {abs:?}"
+    );
+    assert!(
+        signed.iter().all(|&m| m.abs() < 2.5),
+        "mean difference per channel {signed:?}"
+    );
+}
+
+/// Encoder settings are checked before anything runs: exit 2 naming the setting.
+#[test]
+fn bad_encoder_settings_are_refused() {
+    let tg = shared("mary.TextGrid");
+    let out = tmp("refused.mp4");
+    for (flag, value, says) in [
+        ("--x264-params", "subme=1;rm", "key=value"),
+        ("--preset", "warp", "unknown x264 preset"),
+        ("--crf", "60", "crf 60"),
+    ] {
+        let o = oris(
+            &[
+                "animate",
+                "-t",
+                tg.to_str().unwrap(),
+                "--size",
+                "64x48",
+                "-q",
+                flag,
+                value,
+                "-o",
+                out.to_str().unwrap(),
+            ],
+            &[],
+        );
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}: {}", err(&o));
+        assert!(err(&o).contains(says), "{flag} {value}: {}", err(&o));
+        assert!(!out.exists());
     }
 }
 
