@@ -138,37 +138,41 @@ pub fn write(out: &Path, anim: &Animation, job: &Job) -> Result<Split> {
         let mut receivers = Vec::new();
         let mut recycle = Vec::new();
         for k in 0..workers {
-            let (tx, rx) = std::sync::mpsc::sync_channel::<(Vec<u8>, f64, f64)>(2);
+            let (tx, rx) = std::sync::mpsc::sync_channel::<(Frame, f64, f64)>(2);
             receivers.push(rx);
-            // Written frames' buffers go back to their worker (no fresh pages per frame).
-            let (back, spare) = std::sync::mpsc::channel::<Vec<u8>>();
+            // Written frames go back to their worker: buffers are reused (no fresh pages,
+            // and a YUV frame only catches up on what was redrawn since it was sent).
+            let (back, spare) = std::sync::mpsc::channel::<Frame>();
             recycle.push(back);
             scope.spawn(move || {
                 let mut positions = Vec::new();
                 // Each worker draws every n-th frame, redrawing only what changed since
                 // its previous one (the bytes are those of a full render).
                 let mut renderer = Renderer::new();
-                let mut yuv = to_yuv.then(|| Yuv420::new(w, h));
+                let mut yuv = YuvFrames::new(w, h);
                 for i in (k..frames).step_by(workers) {
                     let t0 = Instant::now();
                     field.evaluate_into(rig, &anim.poses[i], &mut positions);
                     let t1 = Instant::now();
                     renderer.render_next(&face.mesh, &positions, camera, ropts);
-                    let frame = renderer.last_frame();
-                    // The encoder takes YUV 4:2:0, converted where the frame was redrawn.
-                    let mut bytes = spare.try_recv().unwrap_or_default();
-                    bytes.clear();
-                    match &mut yuv {
-                        Some(y) => {
-                            for r in renderer.redrawn() {
-                                y.update(frame, r);
-                            }
-                            bytes.extend_from_slice(y.as_bytes());
+                    let rgb = renderer.last_frame();
+                    let frame = if to_yuv {
+                        // The encoder takes YUV 4:2:0, converted where frames were redrawn.
+                        match yuv.next(&spare, rgb, renderer.redrawn()) {
+                            Some(f) => f,
+                            None => return, // the writer stopped on an error
                         }
-                        None => bytes.extend_from_slice(frame),
-                    }
+                    } else {
+                        let mut bytes = match spare.try_recv() {
+                            Ok(Frame::Rgb(b)) => b,
+                            _ => Vec::new(),
+                        };
+                        bytes.clear();
+                        bytes.extend_from_slice(rgb);
+                        Frame::Rgb(bytes)
+                    };
                     if tx
-                        .send((bytes, (t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64()))
+                        .send((frame, (t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64()))
                         .is_err()
                     {
                         return; // the writer stopped on an error
@@ -184,8 +188,8 @@ pub fn write(out: &Path, anim: &Animation, job: &Job) -> Result<Split> {
             split.render += r;
             let t = Instant::now();
             let pushed = match &mut sink {
-                Sink::Video(e) => e.push_frame(&frame),
-                Sink::Frames(f) => f.push_frame(&frame),
+                Sink::Video(e) => e.push_frame(frame.bytes()),
+                Sink::Frames(f) => f.push_frame(frame.bytes()),
             };
             split.encode += t.elapsed().as_secs_f64();
             if let Err(e) = pushed {
@@ -226,10 +230,155 @@ pub fn write(out: &Path, anim: &Animation, job: &Job) -> Result<Split> {
     Ok(split)
 }
 
+/// A frame on its way to the sink: RGB for PNG frames, YUV 4:2:0 for the encoder (with
+/// the number of the worker's frame it holds).
+enum Frame {
+    Rgb(Vec<u8>),
+    Yuv(Yuv420, usize),
+}
+
+impl Frame {
+    fn bytes(&self) -> &[u8] {
+        match self {
+            Frame::Rgb(b) => b,
+            Frame::Yuv(y, _) => y.as_bytes(),
+        }
+    }
+}
+
+/// A worker's YUV frames: at most `POOL` buffers in flight; one that comes back holding an
+/// older frame of this worker is brought up to date by converting the rectangles redrawn
+/// since (merged where their rows overlap), the rest of it being unchanged.
+struct YuvFrames {
+    w: u32,
+    h: u32,
+    made: usize,
+    /// This worker's frames so far, and the rectangles the last few redrew.
+    count: usize,
+    history: std::collections::VecDeque<Vec<[u32; 4]>>,
+}
+
+impl YuvFrames {
+    const POOL: usize = 3;
+    const HISTORY: usize = 4;
+
+    fn new(w: u32, h: u32) -> YuvFrames {
+        YuvFrames {
+            w,
+            h,
+            made: 0,
+            count: 0,
+            history: Default::default(),
+        }
+    }
+
+    /// The next frame (RGB `rgb`, redrawn in `rects` since this worker's last) in YUV;
+    /// `None` when the writer has stopped.
+    fn next(
+        &mut self,
+        spare: &std::sync::mpsc::Receiver<Frame>,
+        rgb: &[u8],
+        rects: Vec<[u32; 4]>,
+    ) -> Option<Frame> {
+        self.count += 1;
+        self.history.push_back(rects);
+        if self.history.len() > Self::HISTORY {
+            self.history.pop_front();
+        }
+        let back = match spare.try_recv() {
+            Ok(f) => Some(f),
+            Err(_) if self.made < Self::POOL => None,
+            Err(_) => Some(spare.recv().ok()?),
+        };
+        let (mut yuv, held) = match back {
+            Some(Frame::Yuv(y, held)) => (y, Some(held)),
+            _ => {
+                self.made += 1;
+                (Yuv420::new(self.w, self.h), None)
+            }
+        };
+        let behind = held.map_or(usize::MAX, |h| self.count - h);
+        if behind > self.history.len() {
+            yuv.update(rgb, [0, 0, self.w, self.h]);
+        } else {
+            let start = self.history.len() - behind;
+            let mut rects: Vec<[u32; 4]> =
+                self.history.iter().skip(start).flatten().copied().collect();
+            rects.sort_unstable_by_key(|r| r[1]);
+            let mut merged: Vec<[u32; 4]> = Vec::new();
+            for r in rects {
+                match merged.last_mut() {
+                    Some(m) if r[1] < m[3] => {
+                        *m = [m[0].min(r[0]), m[1], m[2].max(r[2]), m[3].max(r[3])];
+                    }
+                    _ => merged.push(r),
+                }
+            }
+            for r in merged {
+                yuv.update(rgb, r);
+            }
+        }
+        Some(Frame::Yuv(yuv, self.count))
+    }
+}
+
 fn frames_dir(out: &Path) -> PathBuf {
     let stem = out
         .file_stem()
         .and_then(|s| s.to_str())
         .unwrap_or("animation");
     out.with_file_name(format!("{stem}_frames"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Frames that change in a moving rectangle, converted through a pool whose buffers
+    /// come back late, early or never: every frame's YUV equals a full conversion.
+    #[test]
+    fn pooled_yuv_frames_equal_full_conversions() {
+        let (w, h) = (64u32, 40u32);
+        let mut rgb = vec![90u8; (w * h * 3) as usize];
+        let mut pool = YuvFrames::new(w, h);
+        let (back, spare) = std::sync::mpsc::channel::<Frame>();
+        let mut in_flight = std::collections::VecDeque::new();
+        for f in 0..40u32 {
+            // this frame redraws a 9 x 7 rectangle that wanders (and sometimes two)
+            let mut rects = vec![[
+                (f * 5) % 50,
+                (f * 3) % 30,
+                (f * 5) % 50 + 9,
+                (f * 3) % 30 + 7,
+            ]];
+            if f % 7 == 3 {
+                rects.push([1, 33, 63, 40]);
+            }
+            for r in &rects {
+                for y in r[1]..r[3] {
+                    for x in r[0]..r[2] {
+                        let i = ((y * w + x) * 3) as usize;
+                        rgb[i..i + 3].copy_from_slice(&[
+                            (f * 37) as u8,
+                            (x * 4) as u8,
+                            (y * 6) as u8,
+                        ]);
+                    }
+                }
+            }
+            let frame = pool.next(&spare, &rgb, rects).unwrap();
+            assert_eq!(
+                frame.bytes(),
+                Yuv420::from_rgb(&rgb, w, h).as_bytes(),
+                "frame {f}"
+            );
+            in_flight.push_back(frame);
+            // the writer returns buffers in order, at once or up to two frames later (a
+            // third buffer in flight would make the next call wait for the writer)
+            while in_flight.len() > f as usize % 3 {
+                back.send(in_flight.pop_front().unwrap()).unwrap();
+            }
+        }
+        assert!(pool.made <= YuvFrames::POOL);
+    }
 }

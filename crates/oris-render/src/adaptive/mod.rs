@@ -25,8 +25,8 @@
 //!    found inside a flagged pixel. Each triangle seen in the pixel is shaded once at the
 //!    centroid of its samples and weighted by their count; the background by its count.
 //!    Every other pixel is shaded once at its centre.
-//! 6. Shading in rows: the normals and material constants of a row's pixels are gathered
-//!    into flat arrays, lit in one branch-free loop the compiler vectorises (8 lanes with
+//! 6. Shading in rows: the normals of a row's pixels are gathered into flat arrays, lit
+//!    in runs of one look by a branch-free loop the compiler vectorises (8 lanes with
 //!    AVX2 when the CPU has it, else SSE2; plain IEEE operations without fused
 //!    multiply-add, so both give the same bits), then encoded to sRGB by table.
 //!
@@ -35,12 +35,18 @@
 //! where full supersampling shows it faintly. The tests bound the difference from the
 //! full 3x3 reference on the prepared face.
 //!
+//! Sequences ([`Renderer::render_next`]): after stage 1 the projected vertices are
+//! compared with the previous frame's, and each band redraws only a rectangle (stages 2-6
+//! restricted to it, only the triangles reaching it set up); the rest of the frame keeps
+//! its bytes, which are the same as a full render's.
+//!
 //! Module layout: [`parts`] finds the closed parts of a mesh; [`setup`] projects the
-//! vertices and sets up triangles (stages 1-2); [`visibility`] bins them and rasterises
-//! the pixel centres (stage 3); [`edges`] flags discontinuities and takes the coverage
-//! samples (stages 4-5); [`shading`] gathers and lights the pixels (stage 6);
-//! [`kernels`] holds the innermost loops with their AVX2 twins. This file holds the
-//! shared types, the constants and [`Renderer`] itself.
+//! vertices and sets up triangles (stages 1-2); [`coherence`] decides what a sequence
+//! frame redraws; [`visibility`] bins triangles and rasterises the pixel centres (stage
+//! 3); [`edges`] flags discontinuities and takes the coverage samples (stages 4-5);
+//! [`shading`] gathers and lights the pixels (stage 6); [`kernels`] holds the innermost
+//! loops with their AVX2 twins. This file holds the shared types, the constants and
+//! [`Renderer`] itself.
 
 mod coherence;
 mod edges;
