@@ -1,11 +1,11 @@
 //! Frame-to-frame coherence for [`Renderer::render_next`]: which output pixels of a
 //! frame can differ from the previous frame drawn by the same renderer. Contract: a
 //! pure comparison of this frame's projected vertices and closed-part state with the
-//! last frame's; it answers per band with one column interval to redraw (or "redraw
-//! everything"), and the bands redraw exactly those columns, so the frame is the same,
-//! byte for byte, as a full render. It never draws.
+//! last frame's; it answers per band of [`BAND_ROWS`] rows with one rectangle to redraw
+//! (or "redraw everything"), and the bands redraw exactly those pixels, so the frame is
+//! the same, byte for byte, as a full render. It never draws.
 //!
-//! Why the intervals are enough (the stages are in `mod.rs`):
+//! Why the rectangles are enough (the stages are in `mod.rs`):
 //! - A pixel's output is a function of the triangles whose pixel box touches it or one
 //!   of its eight neighbours (the centre visibility of the 3 x 3 neighbourhood decides
 //!   the edge flag; the samples and the shading read only the triangles over the pixel)
@@ -15,14 +15,14 @@
 //!   those differs in any bit. Every changed triangle's box, in the last frame and in
 //!   this one, grown by one pixel, is redrawn.
 //! - A closed part's hidden state in a band reads the centre depths over the part's
-//!   whole box; it changes only where the part itself changed (its box, nearest depth or
-//!   culling: then both boxes are redrawn) or where a redrawn pixel lies in its box. So a
-//!   box meeting a band's interval joins the interval (repeated until nothing grows):
-//!   the part's triangles are then drawn over the whole box with complete visibility,
-//!   exactly as in a full render.
-//! - The band then rasterises every triangle whose box meets the interval grown by one
-//!   column, takes edge flags over that, keeps only the flags inside the interval, and
-//!   shades and writes the interval alone.
+//!   whole box in all the band's rows; it changes only where the part itself changed
+//!   (its box, nearest depth or culling: then both boxes are redrawn) or where a redrawn
+//!   pixel lies in its box. So a box meeting a band's rectangle widens it to the box's
+//!   columns and the band's full rows (repeated until nothing grows): the part's test
+//!   then sees complete visibility, exactly as in a full render.
+//! - The band then sets up and rasterises every triangle whose box meets the rectangle
+//!   grown by one pixel, takes edge flags over that, keeps only the flags inside the
+//!   rectangle, and samples, shades and writes the rectangle alone.
 //!
 //! A changed triangle reaching behind the near plane or outside the guard band, another
 //! mesh, camera, size or palette, and the first frame are drawn in full.
@@ -54,7 +54,7 @@ pub(super) struct Sequence {
     vbox: Vec<[i32; 4]>,
     /// Per band, the inclusive output rectangle to redraw, `[x0, x1, y0, y1]` (`x0 > x1`:
     /// none).
-    pub(super) spans: Vec<[i32; 4]>,
+    pub(super) rects: Vec<[i32; 4]>,
     /// The last frame was drawn in full.
     pub(super) full: bool,
 }
@@ -68,7 +68,7 @@ impl Sequence {
         if self.full {
             return vec![[0, 0, k.opts.width, k.opts.height]];
         }
-        self.spans
+        self.rects
             .iter()
             .filter(|s| s[0] <= s[1])
             .map(|s| [s[0] as u32, s[2] as u32, s[1] as u32 + 1, s[3] as u32 + 1])
@@ -85,10 +85,10 @@ struct Key {
 }
 
 impl Renderer {
-    /// After set-up and binning: fill `seq.spans` with the columns each band must
-    /// redraw relative to the last frame of the sequence; false when the frame must be
-    /// drawn in full.
-    pub(super) fn changed_spans(
+    /// After projection (before set-up): fill `seq.rects` with the rectangle each band
+    /// must redraw relative to the last frame of the sequence; false when the frame must
+    /// be drawn in full.
+    pub(super) fn changed_rects(
         &mut self,
         mesh: &TriMesh,
         camera: &Camera,
@@ -119,17 +119,17 @@ impl Renderer {
             });
         }
         let nb = opts.height.div_ceil(BAND_ROWS) as usize;
-        seq.spans.clear();
-        seq.spans.resize(nb, EMPTY);
+        seq.rects.clear();
+        seq.rects.resize(nb, EMPTY);
         let r = BAND_ROWS as i32;
         // Columns x0..=x1 of rows y0..=y1 (clamped to the image) are redrawn.
-        let mark = |spans: &mut [[i32; 4]], [x0, x1, y0, y1]: [i32; 4]| {
+        let mark = |rects: &mut [[i32; 4]], [x0, x1, y0, y1]: [i32; 4]| {
             let (x0, x1, y0, y1) = (x0.max(0), x1.min(w - 1), y0.max(0), y1.min(h - 1));
             if x0 > x1 || y0 > y1 {
                 return;
             }
             for b in y0 / r..=y1 / r {
-                let s = &mut spans[b as usize];
+                let s = &mut rects[b as usize];
                 let (b0, b1) = (b * r, b * r + r - 1);
                 *s = [
                     s[0].min(x0),
@@ -156,7 +156,7 @@ impl Renderer {
             // The pixel box (as set-up computes it; the guard band keeps it in i32),
             // grown by one pixel.
             mark(
-                &mut seq.spans,
+                &mut seq.rects,
                 [
                     a[0].min(b[0]).min(c[0]) - 1,
                     a[1].max(b[1]).max(c[1]) + 1,
@@ -174,34 +174,34 @@ impl Renderer {
                 || seq.boxes[p] != self.part_box[p];
             if changed {
                 if was {
-                    mark(&mut seq.spans, seq.boxes[p]);
+                    mark(&mut seq.rects, seq.boxes[p]);
                 }
                 if is {
-                    mark(&mut seq.spans, self.part_box[p]);
+                    mark(&mut seq.rects, self.part_box[p]);
                 }
             }
         }
         // A part box meeting a band's rectangle joins it, with all of the band's rows
         // (which its hidden test reads), until no rectangle grows.
-        for (b, span) in seq.spans.iter_mut().enumerate() {
-            if span[0] > span[1] {
+        for (b, rect) in seq.rects.iter_mut().enumerate() {
+            if rect[0] > rect[1] {
                 continue;
             }
             let (b0, b1) = (b as i32 * r, ((b as i32 + 1) * r - 1).min(h - 1));
             loop {
-                let before = *span;
+                let before = *rect;
                 for p in 0..closed {
                     let bx = self.part_box[p];
                     if tested(self.part_cull[p])
-                        && bx[2] <= span[3]
-                        && bx[3] >= span[2]
-                        && bx[0] <= span[1]
-                        && bx[1] >= span[0]
+                        && bx[2] <= rect[3]
+                        && bx[3] >= rect[2]
+                        && bx[0] <= rect[1]
+                        && bx[1] >= rect[0]
                     {
-                        *span = [span[0].min(bx[0]), span[1].max(bx[1]), b0, b1];
+                        *rect = [rect[0].min(bx[0]), rect[1].max(bx[1]), b0, b1];
                     }
                 }
-                if *span == before {
+                if *rect == before {
                     break;
                 }
             }

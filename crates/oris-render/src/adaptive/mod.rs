@@ -366,14 +366,14 @@ impl Renderer {
         lap(&mut self.stage, 0);
         // Which columns of each band to redraw (all, unless the last frame of the
         // sequence allows less); then only the triangles reaching them are set up.
-        let partial = coherent && self.changed_spans(mesh, camera, opts);
+        let partial = coherent && self.changed_rects(mesh, camera, opts);
         if coherent {
             self.seq.full = !partial;
         }
         lap(&mut self.stage, 1);
-        let spans = std::mem::take(&mut self.seq.spans);
-        self.setup(mesh, w, h, s, partial.then_some(&spans[..]));
-        self.seq.spans = spans;
+        let rects = std::mem::take(&mut self.seq.rects);
+        self.setup(mesh, w, h, s, partial.then_some(&rects[..]));
+        self.seq.rects = rects;
         lap(&mut self.stage, 2);
         self.bin(h);
         lap(&mut self.stage, 3);
@@ -398,7 +398,7 @@ impl Renderer {
             // The output rectangle: the whole band in a full frame.
             let (mut y0, mut y1) = (b as u32 * BAND_ROWS, ((b as u32 + 1) * BAND_ROWS).min(h));
             let (ox0, ox1) = if partial {
-                let [lo, hi, r0, r1] = self.seq.spans[b];
+                let [lo, hi, r0, r1] = self.seq.rects[b];
                 if lo > hi {
                     continue; // nothing here changed
                 }

@@ -163,7 +163,7 @@ impl Renderer {
         }
     }
 
-    /// Set up the triangles; with `spans` (a frame redrawing only those columns per
+    /// Set up the triangles; with `rects` (a frame redrawing only those rectangles per
     /// band, see `coherence`), only those whose box meets a band's columns grown by one,
     /// in the bands whose visibility rows it reaches.
     #[inline(never)]
@@ -173,7 +173,7 @@ impl Renderer {
         w: u32,
         h: u32,
         s: u32,
-        spans: Option<&[[i32; 4]]>,
+        rects: Option<&[[i32; 4]]>,
     ) {
         self.rtris.clear();
         self.stris.clear();
@@ -192,7 +192,7 @@ impl Renderer {
         let mut sink = Sink { rtris, stris, topo };
         let rows = super::BAND_ROWS as i64;
         let needed = |v: [&PVert; 3]| -> bool {
-            let Some(spans) = spans else {
+            let Some(rects) = rects else {
                 return true;
             };
             let px = |f: i64| f.div_euclid(ONE);
@@ -201,11 +201,11 @@ impl Renderer {
             let y_lo = px(v[0].fy.min(v[1].fy).min(v[2].fy));
             let y_hi = px(v[0].fy.max(v[1].fy).max(v[2].fy));
             let (b_lo, b_hi) = ((y_lo - 1).max(0) / rows, (y_hi + 1) / rows);
-            if b_hi < 0 || b_lo >= spans.len() as i64 {
+            if b_hi < 0 || b_lo >= rects.len() as i64 {
                 return false;
             }
             // The rectangle grown by one pixel: the visibility a band computes.
-            spans[b_lo as usize..=(b_hi as usize).min(spans.len() - 1)]
+            rects[b_lo as usize..=(b_hi as usize).min(rects.len() - 1)]
                 .iter()
                 .any(|r| {
                     r[0] <= r[1]
