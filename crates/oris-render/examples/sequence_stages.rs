@@ -1,5 +1,8 @@
 //! Where a coherent frame's time goes, summed over a speech-like sequence drawn ten times:
-//! `cargo run --release -p oris-render --example sequence_stages`.
+//! `cargo run --release -p oris-render --example sequence_stages` (`NOMOUTH=1`: without
+//! the teeth, gums, tongue and cavity, to see what the inside of the mouth costs). About
+//! 3.9 ms a frame on the project machine when it is quiet: a quick check before timing
+//! anything else.
 use oris_core::{Face, Pose, PoseField, Rig};
 use oris_render::{Camera, RenderOptions, Renderer, View};
 
