@@ -102,10 +102,9 @@ impl VideoSpec {
 
     /// Bytes in one pushed frame of the input format.
     pub fn frame_bytes(&self) -> usize {
-        let (w, h) = (self.width as usize, self.height as usize);
         match self.input {
-            PixelFormat::Rgb24 => w * h * 3,
-            PixelFormat::Yuv420p => w * h + 2 * w.div_ceil(2) * h.div_ceil(2),
+            PixelFormat::Rgb24 => self.width as usize * self.height as usize * 3,
+            PixelFormat::Yuv420p => crate::Yuv420::byte_len(self.width, self.height),
         }
     }
 

@@ -33,10 +33,8 @@ pub struct Yuv420 {
 impl Yuv420 {
     /// A black image (Y 16, Cb and Cr 128).
     pub fn new(width: u32, height: u32) -> Yuv420 {
-        let luma = width as usize * height as usize;
-        let chroma = Self::chroma_len(width, height);
-        let mut data = vec![16u8; luma + 2 * chroma];
-        data[luma..].fill(128);
+        let mut data = vec![16u8; Self::byte_len(width, height)];
+        data[width as usize * height as usize..].fill(128);
         Yuv420 {
             width,
             height,
@@ -52,6 +50,11 @@ impl Yuv420 {
         let mut y = Yuv420::new(width, height);
         y.update(rgb, [0, 0, width, height]);
         y
+    }
+
+    /// Bytes of a `width x height` image: the three planes.
+    pub fn byte_len(width: u32, height: u32) -> usize {
+        width as usize * height as usize + 2 * Self::chroma_len(width, height)
     }
 
     fn chroma_len(width: u32, height: u32) -> usize {

@@ -85,19 +85,13 @@ struct Key {
 }
 
 impl Renderer {
-    /// After projection (before set-up): fill `seq.rects` with the rectangle each band
-    /// must redraw relative to the last frame of the sequence; false when the frame must
-    /// be drawn in full.
-    pub(super) fn changed_rects(
-        &mut self,
-        mesh: &TriMesh,
-        camera: &Camera,
-        opts: &RenderOptions,
-    ) -> bool {
+    /// After projection (before set-up), for a frame with the last frame's mesh,
+    /// camera and options ([`Renderer::same_key`]): fill `seq.rects` with the rectangle
+    /// each band must redraw; false when the frame must be drawn in full.
+    pub(super) fn changed_rects(&mut self, mesh: &TriMesh, opts: &RenderOptions) -> bool {
         let (w, h) = (opts.width as i32, opts.height as i32);
-        let same_key = self.same_key(mesh, camera, opts);
         let seq = &mut self.seq;
-        if !same_key || seq.verts.len() != self.verts.len() {
+        if seq.verts.len() != self.verts.len() {
             return false;
         }
         let closed = self.parts.closed.len();
@@ -209,9 +203,16 @@ impl Renderer {
         true
     }
 
-    /// Keep what this frame was drawn from for the next call of `render_next`.
-    pub(super) fn remember(&mut self, mesh: &TriMesh, camera: &Camera, opts: &RenderOptions) {
-        if !self.same_key(mesh, camera, opts) {
+    /// Keep what this frame was drawn from for the next call of `render_next` (`keyed`:
+    /// the key is already this frame's).
+    pub(super) fn remember(
+        &mut self,
+        mesh: &TriMesh,
+        camera: &Camera,
+        opts: &RenderOptions,
+        keyed: bool,
+    ) {
+        if !keyed {
             self.seq.key = Some(Key {
                 opts: opts.clone(),
                 camera: *camera,
@@ -227,7 +228,7 @@ impl Renderer {
     }
 
     /// The last frame was drawn with this mesh topology, camera and options.
-    fn same_key(&self, mesh: &TriMesh, camera: &Camera, opts: &RenderOptions) -> bool {
+    pub(super) fn same_key(&self, mesh: &TriMesh, camera: &Camera, opts: &RenderOptions) -> bool {
         self.seq.key.as_ref().is_some_and(|k| {
             k.opts == *opts
                 && k.camera == *camera

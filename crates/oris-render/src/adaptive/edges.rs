@@ -251,8 +251,8 @@ impl Renderer {
                         // Edge functions at the pixel's top-left corner (pixel fixed point),
                         // scaled to the fine grid; the largest sample offset says whether
                         // any sample of the pixel can be inside.
-                        // First: every sample already nearer than the triangle's nearest
-                        // vertex (behind lips and cheeks, most tests end here).
+                        // First the cheap test: every sample already nearer than the
+                        // triangle's nearest vertex (a third of the tests end here).
                         let sl = slot[lr * wu + px] as usize;
                         if slot_min[sl] > t.zmax {
                             continue;

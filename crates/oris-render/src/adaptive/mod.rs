@@ -364,9 +364,10 @@ impl Renderer {
         };
         self.project(positions, &mesh.triangles, camera, w, h, s);
         lap(&mut self.stage, 0);
-        // Which columns of each band to redraw (all, unless the last frame of the
+        // Which rectangle of each band to redraw (all, unless the last frame of the
         // sequence allows less); then only the triangles reaching them are set up.
-        let partial = coherent && self.changed_rects(mesh, camera, opts);
+        let keyed = coherent && self.same_key(mesh, camera, opts);
+        let partial = keyed && self.changed_rects(mesh, opts);
         if coherent {
             self.seq.full = !partial;
         }
@@ -449,7 +450,7 @@ impl Renderer {
             lap(&mut self.stage, 7);
         }
         if coherent {
-            self.remember(mesh, camera, opts);
+            self.remember(mesh, camera, opts, keyed);
         }
     }
 }

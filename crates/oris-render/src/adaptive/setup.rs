@@ -164,8 +164,8 @@ impl Renderer {
     }
 
     /// Set up the triangles; with `rects` (a frame redrawing only those rectangles per
-    /// band, see `coherence`), only those whose box meets a band's columns grown by one,
-    /// in the bands whose visibility rows it reaches.
+    /// band, see `coherence`), only those whose box meets, in a band it is binned into,
+    /// that band's rectangle grown by one pixel (the visibility the band computes).
     #[inline(never)]
     pub(super) fn setup(
         &mut self,
@@ -378,8 +378,8 @@ fn push_tri(
         iz[0],
     ];
     let sign = if back { -1.0 } else { 1.0 };
-    // (Written out: `array::map` here was left as a call whose result the loads after
-    // it could not forward, a fifth of this function's time.)
+    // (Written out: `array::map` here compiled to a call whose result the loads after it
+    // could not forward, a stall perf showed in this function.)
     let wn = [
         v[0].n * (iz[0] * sign),
         v[1].n * (iz[1] * sign),

@@ -122,9 +122,8 @@ impl Lanes {
         }
     }
 
-    /// Light lanes `lo..hi` into `or`, `og`, `ob`, and with `index` also their sRGB
-    /// table indices.
-    fn shade(&mut self, lo: usize, hi: usize, index: bool) {
+    /// Light lanes `lo..hi` (each with its own look) into `or`, `og`, `ob`.
+    fn shade(&mut self, lo: usize, hi: usize) {
         // Whole blocks of eight: the extra lanes hold stale but finite data, never read.
         let hi = lo + (hi - lo).div_ceil(8) * 8;
         self.reserve(hi);
@@ -132,21 +131,21 @@ impl Lanes {
         {
             if simd_avx2() {
                 // SAFETY: the CPU has AVX2 (checked by `simd_avx2`).
-                unsafe { self.shade_avx2(lo, hi, index) };
+                unsafe { self.shade_avx2(lo, hi) };
                 return;
             }
         }
-        self.shade_impl(lo, hi, index);
+        self.shade_impl(lo, hi);
     }
 
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     #[target_feature(enable = "avx2")]
-    unsafe fn shade_avx2(&mut self, lo: usize, hi: usize, index: bool) {
-        self.shade_impl(lo, hi, index);
+    unsafe fn shade_avx2(&mut self, lo: usize, hi: usize) {
+        self.shade_impl(lo, hi);
     }
 
     #[inline(always)]
-    fn shade_impl(&mut self, lo: usize, hi: usize, index: bool) {
+    fn shade_impl(&mut self, lo: usize, hi: usize) {
         let r = lo..hi;
         light(
             [
@@ -168,14 +167,11 @@ impl Lanes {
                 &mut self.ob[r.clone()],
             ],
         );
-        if index {
-            self.index(lo, hi);
-        }
     }
 
     /// Light lanes `lo..hi` whose looks come in runs (`runs`: the first lane and the look
     /// of each, in order, the first at `lo`), then their sRGB table indices. The same
-    /// bits as [`Lanes::shade`] with the looks written per lane.
+    /// bits as [`Lanes::shade`] with the looks written per lane, plus the sRGB indices.
     fn shade_runs(&mut self, lo: usize, hi: usize, runs: &[(u32, u8)], looks: &[Prepared; 16]) {
         // Each run is lit in whole blocks of eight: the lanes past its end are lit again by
         // the next run, and those past `hi` are never read.
@@ -236,15 +232,13 @@ impl Lanes {
     #[inline(always)]
     fn index(&mut self, lo: usize, hi: usize) {
         let r = lo..hi;
-        {
-            for (o, i) in [
-                (&self.or[r.clone()], &mut self.ir[r.clone()]),
-                (&self.og[r.clone()], &mut self.ig[r.clone()]),
-                (&self.ob[r.clone()], &mut self.ib[r.clone()]),
-            ] {
-                for (o, i) in o.iter().zip(i.iter_mut()) {
-                    *i = Encoder::index(*o);
-                }
+        for (o, i) in [
+            (&self.or[r.clone()], &mut self.ir[r.clone()]),
+            (&self.og[r.clone()], &mut self.ig[r.clone()]),
+            (&self.ob[r.clone()], &mut self.ib[r.clone()]),
+        ] {
+            for (o, i) in o.iter().zip(i.iter_mut()) {
+                *i = Encoder::index(*o);
             }
         }
     }
@@ -538,7 +532,7 @@ impl Renderer {
                 o[2] = if lit { c[2] } else { bgc[2] };
             }
             if nc > 0 {
-                comp.shade(0, nc, false);
+                comp.shade(0, nc);
             }
             for p in comps.iter() {
                 let mut acc = bg_lin * p.bg;
