@@ -189,23 +189,23 @@ fn stimuli(
     )?;
     let ropts = oris_render::RenderOptions::new(size.0, size.1);
     let mut key = String::from("stimulus,class,phoneme,example\n");
+    let job = crate::video::Job {
+        face: &face,
+        rig: &rig,
+        field: &field,
+        camera: &camera,
+        ropts: &ropts,
+        audio: None,
+        audio_path: None,
+        quiet: true,
+        quality: crate::video::Quality::default(),
+    };
     for (n, class) in order.iter().enumerate() {
         let c = &t2.class[class];
         let (phones, d) = utterance(&c.stimulus);
         let opts = test_options(d, seed);
         let anim = animate(&rig, &tl, &phones, &[], &opts).map_err(input_error)?;
         let name = format!("stimulus_{:02}.mp4", n + 1);
-        let job = crate::video::Job {
-            face: &face,
-            rig: &rig,
-            field: &field,
-            camera: &camera,
-            ropts: &ropts,
-            audio: None,
-            audio_path: None,
-            quiet: true,
-            quality: crate::video::Quality::default(),
-        };
         crate::video::write(&output.join(&name), &anim, &job)?;
         key += &format!("{name},{class},{},{}\n", c.stimulus, c.example);
     }
