@@ -4,15 +4,11 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn shared(name: &str) -> PathBuf {
+fn data(name: &str) -> PathBuf {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/speech")
+        .join("../../data/speech")
         .join(name);
-    assert!(
-        p.exists(),
-        "{} is missing: the shared data must be beside the checkout",
-        p.display()
-    );
+    assert!(p.exists(), "{} is missing from the repository", p.display());
     p
 }
 
@@ -75,7 +71,7 @@ fn video_lasts_as_long_as_the_audio_and_starts_with_it() {
         return;
     }
     let out = tmp("bobby.mp4");
-    let (tg, wav) = (shared("bobby_phones.TextGrid"), shared("bobby.wav"));
+    let (tg, wav) = (data("bobby_phones.TextGrid"), data("bobby.wav"));
     for fps in ["30", "25"] {
         let o = oris(
             &[
@@ -127,7 +123,7 @@ fn video_colours_match_the_rendered_frames() {
     if !have_ffmpeg() {
         return;
     }
-    let (tg, wav) = (shared("bobby_phones.TextGrid"), shared("bobby.wav"));
+    let (tg, wav) = (data("bobby_phones.TextGrid"), data("bobby.wav"));
     let (video, frames) = (tmp("colours.mp4"), tmp("colours_frames"));
     for out in [&video, &frames] {
         let o = oris(
@@ -202,7 +198,7 @@ fn video_colours_match_the_rendered_frames() {
 /// Encoder settings are checked before anything runs: exit 2 naming the setting.
 #[test]
 fn bad_encoder_settings_are_refused() {
-    let tg = shared("mary.TextGrid");
+    let tg = data("mary.TextGrid");
     let out = tmp("refused.mp4");
     for (flag, value, says) in [
         ("--x264-params", "subme=1;rm", "key=value"),
@@ -233,7 +229,7 @@ fn bad_encoder_settings_are_refused() {
 #[test]
 fn without_ffmpeg_it_says_so_and_writes_frames_and_audio() {
     let out = tmp("nofmpeg.mp4");
-    let (tg, wav) = (shared("mary.TextGrid"), shared("mary.wav"));
+    let (tg, wav) = (data("mary.TextGrid"), data("mary.wav"));
     let o = oris(
         &[
             "animate",
@@ -274,7 +270,7 @@ fn without_ffmpeg_it_says_so_and_writes_frames_and_audio() {
 
 #[test]
 fn curves_are_reproducible_and_count_the_frames() {
-    let tg = shared("librivox-0870.phone.json");
+    let tg = data("librivox-0870.phone.json");
     let (a, b) = (tmp("a.csv"), tmp("b.csv"));
     for out in [&a, &b] {
         let o = oris(
@@ -468,7 +464,7 @@ fn curve_at(csv: &str, name: &str, t: f64) -> f32 {
 
 #[test]
 fn emotion_tracks_ramp_in_and_out_and_overlap() {
-    let tg = shared("librivox-0870.phone.json");
+    let tg = data("librivox-0870.phone.json");
     let out = tmp("tracks.csv");
     let o = oris(
         &[

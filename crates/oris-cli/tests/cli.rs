@@ -268,20 +268,16 @@ fn perceptual_evaluation_stimuli_scoring_and_model_observer() {
 
 #[test]
 fn another_face_mesh_works_through_its_description_and_bad_ones_are_named() {
-    let shared = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/mediapipe/canonical_face_model.obj");
-    assert!(
-        shared.exists(),
-        "{} is missing: the shared data must be beside the checkout",
-        shared.display()
-    );
+    let mesh = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/mediapipe/canonical_face_model.obj");
+    assert!(mesh.exists(), "{} is missing from the repository", mesh.display());
     let desc =
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../oris-core/assets/mediapipe/face.toml");
     let out = tmp("other_face.png");
     let o = oris(&[
         "pose",
         "--face",
-        shared.to_str().unwrap(),
+        mesh.to_str().unwrap(),
         "--description",
         desc.to_str().unwrap(),
         "-m",
@@ -296,7 +292,7 @@ fn another_face_mesh_works_through_its_description_and_bad_ones_are_named() {
     let o = oris(&[
         "muscles",
         "--face",
-        shared.to_str().unwrap(),
+        mesh.to_str().unwrap(),
         "--description",
         desc.to_str().unwrap(),
     ]);
@@ -314,7 +310,7 @@ fn another_face_mesh_works_through_its_description_and_bad_ones_are_named() {
         let o = oris(&[
             "pose",
             "--face",
-            shared.to_str().unwrap(),
+            mesh.to_str().unwrap(),
             "--description",
             description.to_str().unwrap(),
             "-o",

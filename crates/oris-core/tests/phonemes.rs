@@ -1,23 +1,22 @@
-//! The phoneme layer against the reference tables and real aligner output in /work/shared
-//! (read at test time, never copied into the repository).
+//! The phoneme layer against the reference tables and real aligner output in the
+//! repository's `data/` (see data/README.md for where each file came from).
 
 use oris_core::phoneme::{
     Alphabet, Alphabets, Articulation, Inventory, PhonemeClass, DEFAULT_INVENTORY, PAUSE, SILENCE,
 };
 use std::collections::HashMap;
 
-const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared");
+const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data");
 
-fn shared(rel: &str) -> String {
-    let path = format!("{SHARED}/{rel}");
-    std::fs::read_to_string(&path).unwrap_or_else(|e| {
-        panic!("cannot read the shared reference file {path}: {e} (the tests need /work/shared)")
-    })
+fn data(rel: &str) -> String {
+    let path = format!("{DATA}/{rel}");
+    std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("cannot read the reference file {path}: {e}"))
 }
 
 /// Rows of a TSV (comment lines skipped) as column-name -> cell maps.
 fn tsv(rel: &str) -> Vec<HashMap<String, String>> {
-    let text = shared(rel);
+    let text = data(rel);
     let mut lines = text
         .lines()
         .filter(|l| !l.starts_with('#') && !l.is_empty());
@@ -464,7 +463,7 @@ fn resolve_all(a: Alphabet, file: &str, labels: &[String]) -> usize {
 
 #[test]
 fn real_aligner_labels_resolve_and_are_detected() {
-    let bobby = textgrid_tier(&shared("data/speech/bobby_phones.TextGrid"), "phone");
+    let bobby = textgrid_tier(&data("speech/bobby_phones.TextGrid"), "phone");
     assert_eq!(bobby.len(), 15);
     assert_eq!(bobby[2], "AA1");
     let refs: Vec<&str> = bobby.iter().map(String::as_str).collect();
@@ -480,7 +479,7 @@ fn real_aligner_labels_resolve_and_are_detected() {
         .collect();
     assert_eq!(codes.join(" "), "_ b aa b iy r ih p t dh ax l eh jh rr _");
 
-    let mary = textgrid_tier(&shared("data/speech/mary.TextGrid"), "phone");
+    let mary = textgrid_tier(&data("speech/mary.TextGrid"), "phone");
     assert_eq!(mary.len(), 16);
     let refs: Vec<&str> = mary.iter().map(String::as_str).collect();
     assert_eq!(abc().detect(&refs), Some(Alphabet::Ipa));
@@ -492,7 +491,7 @@ fn real_aligner_labels_resolve_and_are_detected() {
     assert_eq!(codes.join(" "), "_ m ax r iy r ow l d th ax b ao r l _");
 
     for (file, count) in [("librivox-0870", 80), ("librivox-0880", 28)] {
-        let json = shared(&format!("data/speech/{file}.phone.json"));
+        let json = data(&format!("speech/{file}.phone.json"));
         let phones = pocketsphinx_phones(&json);
         assert_eq!(phones.len(), count, "{file}");
         let refs: Vec<&str> = phones.iter().map(String::as_str).collect();

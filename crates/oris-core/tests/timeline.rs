@@ -12,20 +12,15 @@ use oris_core::{Face, PoseField, Rig};
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-fn shared(name: &str) -> Vec<u8> {
+fn data(name: &str) -> Vec<u8> {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/speech")
+        .join("../../data/speech")
         .join(name);
-    std::fs::read(&p).unwrap_or_else(|e| {
-        panic!(
-            "{}: {e} (the shared data must be beside the checkout)",
-            p.display()
-        )
-    })
+    std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
 fn phones_of(name: &str) -> Vec<Phone> {
-    let t = oris_transcript::parse(&shared(name), name, &Default::default()).unwrap();
+    let t = oris_transcript::parse(&data(name), name, &Default::default()).unwrap();
     let tier = t.phone_tier().unwrap();
     let labels: Vec<Label> = tier
         .segments

@@ -12,14 +12,10 @@ use oris_media::{
 fn speech(name: &str) -> PathBuf {
     let p = PathBuf::from(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/speech/"
+        "/../../data/speech/"
     ))
     .join(name);
-    assert!(
-        p.is_file(),
-        "missing shared test input {} (shared/ beside the repository)",
-        p.display()
-    );
+    assert!(p.is_file(), "missing test input {}", p.display());
     p
 }
 

@@ -1,4 +1,4 @@
-//! Decoding the project's shared speech recordings (no ffmpeg needed).
+//! Decoding the real speech recordings in the repository's data/ (no ffmpeg needed).
 
 use std::path::PathBuf;
 
@@ -7,15 +7,10 @@ use oris_media::{read_audio, read_raw_pcm, RawFormat};
 fn speech(name: &str) -> PathBuf {
     let p = PathBuf::from(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/speech/"
+        "/../../data/speech/"
     ))
     .join(name);
-    assert!(
-        p.is_file(),
-        "missing shared test input {}: these tests read the shared/ folder beside the repository \
-         (shared/data/speech); it is never copied into the repo",
-        p.display()
-    );
+    assert!(p.is_file(), "missing test input {}", p.display());
     p
 }
 

@@ -12,8 +12,7 @@
 //!     before the edge-adaptive one; kept as the test reference).
 //! * `render_sequence_1280x720`: 30 frames of speech-like motion drawn in full
 //!   (`render_into`) and with frame-to-frame coherence (`render_next`).
-//! * `render_canonical_front`: the raw MediaPipe mesh from the shared data (`$ORIS_SHARED`,
-//!   else `shared/` beside the checkout); skipped when that is missing.
+//! * `render_canonical_front`: the raw MediaPipe mesh from the repository's data/mediapipe.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use oris_core::mesh::TriMesh;
@@ -25,10 +24,8 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 fn canonical_face() -> Option<TriMesh> {
-    let root = std::env::var_os("ORIS_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-    let path = root.join("data/mediapipe/canonical_face_model.obj");
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/mediapipe/canonical_face_model.obj");
     let text = std::fs::read_to_string(&path).ok()?;
     Some(TriMesh::from_obj(&text, "canonical").expect("canonical face parses"))
 }
@@ -81,7 +78,7 @@ fn prepared(c: &mut Criterion) {
 
 fn canonical(c: &mut Criterion) {
     let Some(face) = canonical_face() else {
-        eprintln!("render_canonical_front skipped: no shared data (set ORIS_SHARED)");
+        eprintln!("render_canonical_front skipped: data/mediapipe/canonical_face_model.obj is missing");
         return;
     };
     let mut group = c.benchmark_group("render_canonical_front");

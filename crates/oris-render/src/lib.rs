@@ -325,12 +325,10 @@ mod tests {
     use std::path::PathBuf;
 
     fn canonical_face() -> TriMesh {
-        let root = std::env::var_os("ORIS_SHARED")
-            .map(PathBuf::from)
-            .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-        let path = root.join("data/mediapipe/canonical_face_model.obj");
+        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../data/mediapipe/canonical_face_model.obj");
         let text = std::fs::read_to_string(&path)
-            .unwrap_or_else(|e| panic!("{}: {e}; set ORIS_SHARED", path.display()));
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         TriMesh::from_obj(&text, "canonical").unwrap()
     }
 

@@ -1,4 +1,4 @@
-//! The real transcriptions in /work/shared/data/speech (read in place).
+//! The real transcriptions in the repository's data/speech (see data/README.md).
 
 mod common;
 use common::*;

@@ -1,4 +1,4 @@
-//! Spontaneous blinks and small gaze saccades, seeded (../shared/reference/eyes.md):
+//! Spontaneous blinks and small gaze saccades, seeded, from published eye statistics:
 //! inter-blink intervals log-normal around the rate (about 26/min in conversation); a blink
 //! closes in about 100 ms, stays shut 40 ms and reopens more slowly (closing about 45% faster
 //! than opening); saccades mostly under 15 degrees, their sizes falling off exponentially,

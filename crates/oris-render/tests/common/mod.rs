@@ -5,19 +5,12 @@ use glam::Vec3;
 use oris_core::mesh::{Material, TriMesh};
 use std::path::PathBuf;
 
-/// The MediaPipe canonical face from the project's shared data: `$ORIS_SHARED`
-/// if set, else `shared/` beside the workspace checkout.
+/// The MediaPipe canonical face as published, from the repository's data/mediapipe.
 pub fn canonical_face() -> TriMesh {
-    let root = std::env::var_os("ORIS_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-    let path = root.join("data/mediapipe/canonical_face_model.obj");
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| {
-        panic!(
-            "cannot read {} ({e}); set ORIS_SHARED to the shared/ folder",
-            path.display()
-        )
-    });
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/mediapipe/canonical_face_model.obj");
+    let text = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("cannot read {} ({e})", path.display()));
     TriMesh::from_obj(&text, &path.display().to_string()).expect("canonical face parses")
 }
 

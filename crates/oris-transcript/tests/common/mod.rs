@@ -8,15 +8,10 @@ pub fn data(name: &str) -> Vec<u8> {
     std::fs::read(&path).unwrap_or_else(|e| panic!("cannot read test file {path}: {e}"))
 }
 
-/// A real recording's transcription in the shared data folder (never copied here).
+/// A real recording's transcription in the repository's data/speech (see data/README.md).
 pub fn shared(name: &str) -> Vec<u8> {
-    let path = format!(
-        "{}/../../../shared/data/speech/{name}",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    std::fs::read(&path).unwrap_or_else(|e| {
-        panic!("the shared test file {path} is missing ({e}); it belongs to /work/shared/data/speech and must not be copied into the repo")
-    })
+    let path = format!("{}/../../data/speech/{name}", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read(&path).unwrap_or_else(|e| panic!("cannot read test file {path}: {e}"))
 }
 
 pub fn parse_str(text: &str, name: &str) -> Result<Transcript, TranscriptError> {
