@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Reproducibly import the MediaPipe canonical face mesh into oris-core's assets.
+# Reproducibly import the MediaPipe canonical face mesh into oris-face's assets.
 #
-#   tools/import-mediapipe.sh            # writes crates/oris-core/assets/mediapipe/canonical_face.obj
+#   tools/import-mediapipe.sh            # writes crates/oris-face/assets/mediapipe/canonical_face.obj
 #
 # Fetches the pinned npm package with `npm pack` (the npm registry is the only
 # network it needs), unpacks it in a temp dir and runs the
@@ -13,7 +13,7 @@ PACKAGE="@mediapipe/face_mesh"
 VERSION="0.4.1657299874"
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-out="$root/crates/oris-core/assets/mediapipe/canonical_face.obj"
+out="$root/crates/oris-face/assets/mediapipe/canonical_face.obj"
 
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT

@@ -9,7 +9,7 @@ use std::process::Command;
 
 fn inputs(dir: &std::path::Path) -> (std::path::PathBuf, std::path::PathBuf) {
     // ten seconds of phones (DECtalk inherent durations) and a quiet tone of the same length
-    let inv = oris_core::phoneme::Inventory::dectalk();
+    let inv = oris_speech::phoneme::Inventory::dectalk();
     let codes: Vec<_> = inv.iter().filter(|p| !p.is_silence()).collect();
     let (mut t, mut k, mut phones) = (0.0f64, 0usize, Vec::new());
     while t < 10.0 {

@@ -9,15 +9,15 @@ use crate::pose_cmd::{framed_camera, parse_view};
 use crate::posture_args::{Library as PostureLibrary, LibraryArgs};
 use anyhow::{Context, Result};
 use clap::Args;
-use oris_core::expression::Posture;
-use oris_core::measure::measure;
-use oris_core::phoneme::{Alphabet, Alphabets, Inventory};
-use oris_core::speech::{resolve_phones, Label, Phone};
-use oris_core::timeline::{
+use oris_speech::expression::Posture;
+use oris_face::measure::measure;
+use oris_speech::phoneme::{Alphabet, Alphabets, Inventory};
+use oris_speech::speech::{resolve_phones, Label, Phone};
+use oris_speech::timeline::{
     animate, Animation, AnimationOptions, Coarticulation, EmotionTrack, EyeOptions, Library, Mode,
 };
-use oris_core::viseme::BlendMode;
-use oris_core::{Face, PoseField, Rig};
+use oris_speech::viseme::BlendMode;
+use oris_face::{Face, PoseField, Rig};
 use oris_render::RenderOptions;
 use std::path::{Path, PathBuf};
 
@@ -256,7 +256,7 @@ fn track_file(path: &Path, lib: &PostureLibrary) -> Result<Vec<EmotionTrack>> {
     let f: TrackFile = toml::from_str(&text).map_err(|e| {
         input_error(format!(
             "{name}: {}",
-            oris_core::datafile::toml_message(&text, &e)
+            oris_face::datafile::toml_message(&text, &e)
         ))
     })?;
     f.track

@@ -1,7 +1,7 @@
 //! Muscle curves per frame as CSV and JSON (deterministic text, written atomically).
 
-use oris_core::timeline::Animation;
-use oris_core::Rig;
+use oris_speech::timeline::Animation;
+use oris_face::Rig;
 use std::fmt::Write as _;
 
 pub fn csv(rig: &Rig, a: &Animation) -> String {

@@ -17,18 +17,18 @@ use crate::measure_cmd::measure_pose;
 use crate::posture_args::LibraryArgs;
 use anyhow::Result;
 use clap::{Args, Subcommand};
-use oris_core::phoneme::Inventory;
-use oris_core::speech::Phone;
-use oris_core::timeline::{
+use oris_speech::phoneme::Inventory;
+use oris_speech::speech::Phone;
+use oris_speech::timeline::{
     animate, animate_at, AnimationOptions, Coarticulation, EyeOptions, Library, Mode,
 };
-use oris_core::viseme::BlendMode;
-use oris_core::PoseField;
+use oris_speech::viseme::BlendMode;
+use oris_face::PoseField;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-pub const TABLE2: &str = include_str!("../../oris-core/assets/evaluation/table2.toml");
+pub const TABLE2: &str = include_str!("../../oris/assets/evaluation/table2.toml");
 
 #[derive(Deserialize)]
 struct Class {
@@ -173,7 +173,7 @@ fn stimuli(
         .keys()
         .flat_map(|k| std::iter::repeat_n(k.clone(), repeats.max(1)))
         .collect();
-    let mut rng = oris_core::timeline::rng::Rng::new(seed);
+    let mut rng = oris_speech::timeline::rng::Rng::new(seed);
     for i in (1..order.len()).rev() {
         let j = (rng.uniform() * (i + 1) as f64) as usize;
         order.swap(i, j.min(i));
@@ -335,7 +335,7 @@ fn model(
         .iter()
         .map(|(c, f)| (*c, f.iter().zip(&sd).map(|(v, s)| v / s).collect()))
         .collect();
-    let mut rng = oris_core::timeline::rng::Rng::new(seed);
+    let mut rng = oris_speech::timeline::rng::Rng::new(seed);
     let mut counts = vec![vec![0usize; classes.len()]; classes.len()];
     for (ci, _) in classes.iter().enumerate() {
         let own: Vec<&Vec<f64>> = norm.iter().filter(|m| m.0 == ci).map(|m| &m.1).collect();

@@ -3,9 +3,10 @@
 use crate::input_error;
 use anyhow::{Context, Result};
 use clap::Args;
-use oris_core::description::FaceDescription;
-use oris_core::rig::RigSpec;
-use oris_core::{Face, Rig, TriMesh};
+use oris_face::description::FaceDescription;
+use oris_face::rig::RigSpec;
+use oris_face::{Face, Rig};
+use oris_mesh::TriMesh;
 use std::path::PathBuf;
 
 #[derive(Args, Clone, Debug, Default)]
@@ -52,7 +53,7 @@ impl FaceArgs {
                     .map_err(|e| input_error(e.to_string()))?
             }
             // the embedded rig names landmarks a user's face description may lack
-            None => RigSpec::parse(oris_core::rig::DEFAULT_RIG, "<embedded default rig>")
+            None => RigSpec::parse(oris_face::rig::DEFAULT_RIG, "<embedded default rig>")
                 .and_then(|s| s.bind(&face, "the embedded default rig"))
                 .map_err(|e| {
                     let desc = self

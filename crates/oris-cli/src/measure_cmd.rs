@@ -7,9 +7,9 @@ use crate::pose_cmd::camera_for;
 use crate::posture_args::{Library, LibraryArgs, PostureArgs};
 use anyhow::Result;
 use clap::Args;
-use oris_core::face::Part;
-use oris_core::measure::{measure, Measurements};
-use oris_core::{Face, Pose, PoseField, Rig};
+use oris_face::face::Part;
+use oris_face::measure::{measure, Measurements};
+use oris_face::{Face, Pose, PoseField, Rig};
 use oris_render::{triangle_ids, View};
 
 #[derive(Args)]

@@ -4,7 +4,7 @@ use crate::face_args::FaceArgs;
 use crate::posture_args::LibraryArgs;
 use anyhow::Result;
 use clap::Args;
-use oris_core::rig::ControlKind;
+use oris_face::rig::ControlKind;
 
 #[derive(Args)]
 pub struct MusclesArgs {

@@ -5,7 +5,7 @@ use crate::input_error;
 use crate::posture_args::{LibraryArgs, PostureArgs};
 use anyhow::Result;
 use clap::Args;
-use oris_core::{Face, PoseField};
+use oris_face::{Face, PoseField};
 use oris_render::{render, Camera, RenderOptions, View};
 use std::path::PathBuf;
 
@@ -51,10 +51,10 @@ pub fn framed_camera(face: &Face, view: View, aspect: f32, frame: &str) -> Resul
                 .triangles
                 .iter()
                 .zip(&face.mesh.materials)
-                .filter(|(_, m)| **m == oris_core::Material::Lips)
+                .filter(|(_, m)| **m == oris_mesh::Material::Lips)
                 .flat_map(|(t, _)| t.iter().map(|&i| p[i as usize]))
                 .collect();
-            let (lo, hi) = oris_core::mesh::bounds_of(&lips);
+            let (lo, hi) = oris_mesh::bounds_of(&lips);
             let grow = glam::Vec3::new(0.35, 0.9, 0.2) * (hi - lo).x;
             Ok(Camera::preset(view, (lo - grow, hi + grow), aspect))
         }

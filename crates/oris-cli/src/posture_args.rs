@@ -4,9 +4,9 @@
 use crate::input_error;
 use anyhow::Result;
 use clap::Args;
-use oris_core::expression::{Expressions, Posture};
-use oris_core::viseme::{blend, BlendMode, BlendRules, Visemes};
-use oris_core::{Pose, Rig};
+use oris_speech::expression::{Expressions, Posture};
+use oris_speech::viseme::{blend, BlendMode, BlendRules, Visemes};
+use oris_face::{Pose, Rig};
 use std::path::PathBuf;
 
 #[derive(Args, Clone, Debug, Default)]

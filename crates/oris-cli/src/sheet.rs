@@ -11,9 +11,9 @@ use crate::pose_cmd::{framed_camera, parse_view};
 use crate::posture_args::LibraryArgs;
 use anyhow::Result;
 use clap::Args;
-use oris_core::rig::ControlKind;
-use oris_core::viseme::{blend, BlendMode};
-use oris_core::{Pose, PoseField};
+use oris_face::rig::ControlKind;
+use oris_speech::viseme::{blend, BlendMode};
+use oris_face::{Pose, PoseField};
 use oris_render::{contact_sheet, render, RenderOptions};
 use std::path::PathBuf;
 

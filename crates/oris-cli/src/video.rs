@@ -3,8 +3,8 @@
 //! frame sequence with the audio beside it as WAV. Frames stream to the encoder.
 
 use anyhow::Result;
-use oris_core::timeline::Animation;
-use oris_core::{Face, PoseField, Rig};
+use oris_speech::timeline::Animation;
+use oris_face::{Face, PoseField, Rig};
 use oris_media::{Audio, FrameSequence, PixelFormat, VideoEncoder, VideoSpec, Yuv420};
 use oris_render::{Camera, RenderOptions, Renderer};
 use std::path::{Path, PathBuf};

@@ -272,7 +272,7 @@ fn another_face_mesh_works_through_its_description_and_bad_ones_are_named() {
         .join("../../data/mediapipe/canonical_face_model.obj");
     assert!(mesh.exists(), "{} is missing from the repository", mesh.display());
     let desc =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../oris-core/assets/mediapipe/face.toml");
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../oris-face/assets/mediapipe/face.toml");
     let out = tmp("other_face.png");
     let o = oris(&[
         "pose",

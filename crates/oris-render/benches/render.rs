@@ -15,8 +15,8 @@
 //! * `render_canonical_front`: the raw MediaPipe mesh from the repository's data/mediapipe.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use oris_core::mesh::TriMesh;
-use oris_core::{Face, Pose, PoseField, Rig};
+use oris_mesh::TriMesh;
+use oris_face::{Face, Pose, PoseField, Rig};
 use oris_render::{
     render, render_frames_on, render_supersampled, Camera, RenderOptions, Renderer, View,
 };

@@ -1,7 +1,7 @@
 //! Draw a pose, then the same pose with one control a little stronger, and paint the
 //! rectangles the second frame redrew:
 //! `cargo run --release -p oris-render --example redrawn -- CONTROL OUT.png`.
-use oris_core::{Face, Pose, PoseField, Rig};
+use oris_face::{Face, Pose, PoseField, Rig};
 use oris_render::{write_png_atomic, Camera, RenderOptions, Renderer, View};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -2,7 +2,7 @@
 //!
 //! `cargo run --release -p oris-render --example render_views -- MESH.obj OUT_DIR [SIZE] [SUPERSAMPLE] [REPEAT]`
 
-use oris_core::mesh::TriMesh;
+use oris_mesh::TriMesh;
 use oris_render::{contact_sheet, render, write_png_atomic, Camera, RenderOptions, View};
 use std::time::Instant;
 

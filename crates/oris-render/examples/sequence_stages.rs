@@ -3,7 +3,7 @@
 //! the teeth, gums, tongue and cavity, to see what the inside of the mouth costs). About
 //! 3.9 ms a frame on the project machine when it is quiet: a quick check before timing
 //! anything else.
-use oris_core::{Face, Pose, PoseField, Rig};
+use oris_face::{Face, Pose, PoseField, Rig};
 use oris_render::{Camera, RenderOptions, Renderer, View};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -13,10 +13,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .filter(|&t| {
                 !matches!(
                     face.mesh.materials[t],
-                    oris_core::Material::Teeth
-                        | oris_core::Material::Gums
-                        | oris_core::Material::Tongue
-                        | oris_core::Material::Cavity
+                    oris_mesh::Material::Teeth
+                        | oris_mesh::Material::Gums
+                        | oris_mesh::Material::Tongue
+                        | oris_mesh::Material::Cavity
                 )
             })
             .collect();

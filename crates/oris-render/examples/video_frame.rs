@@ -2,7 +2,7 @@
 //! draw it: `cargo run --release -p oris-render --example video_frame -- OUT.png [W H SS REPEAT]`.
 //! The pose opens the jaw and smiles a little so the teeth and tongue show.
 
-use oris_core::{Face, Pose, PoseField, Rig};
+use oris_face::{Face, Pose, PoseField, Rig};
 use oris_render::{
     render_frames_on, render_supersampled, write_png_atomic, Camera, RenderOptions, Renderer, View,
 };
@@ -27,9 +27,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .filter(|&t| {
                 !matches!(
                     face.mesh.materials[t],
-                    oris_core::Material::Teeth
-                        | oris_core::Material::Gums
-                        | oris_core::Material::Tongue
+                    oris_mesh::Material::Teeth
+                        | oris_mesh::Material::Gums
+                        | oris_mesh::Material::Tongue
                 )
             })
             .collect();

@@ -39,7 +39,7 @@ pub use sheet::contact_sheet;
 
 use glam::Vec3;
 use image::RgbImage;
-use oris_core::mesh::{Material, TriMesh};
+use oris_mesh::{Material, TriMesh};
 use raster::{Band, Projection, NONE};
 use resolve::{Rate, Resolver};
 use shade::{Encoder, Prepared};

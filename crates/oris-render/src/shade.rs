@@ -10,7 +10,7 @@
 //! Highlights use a non-local viewer (the view axis; see `VIEWER`).
 
 use glam::Vec3;
-use oris_core::mesh::Material;
+use oris_mesh::Material;
 
 /// How one material looks.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 use image::RgbImage;
-use oris_core::{Face, Pose, PoseField, Rig};
+use oris_face::{Face, Pose, PoseField, Rig};
 use oris_render::{
     render, render_frames_on, render_supersampled, Camera, RenderOptions, Renderer, View,
 };
@@ -149,8 +149,8 @@ fn render_into_checks_the_buffer_size() {
 }
 
 /// A cube of 12 triangles around the origin, wound outward (or inward).
-fn cube(outward: bool) -> oris_core::TriMesh {
-    let mut m = oris_core::TriMesh::default();
+fn cube(outward: bool) -> oris_mesh::TriMesh {
+    let mut m = oris_mesh::TriMesh::default();
     for i in 0..8 {
         m.positions.push(Vec3::new(
             if i & 1 == 0 { -1.0 } else { 1.0 },
@@ -171,7 +171,7 @@ fn cube(outward: bool) -> oris_core::TriMesh {
         for t in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
             m.triangles
                 .push(if outward { t } else { [t[0], t[2], t[1]] });
-            m.materials.push(oris_core::Material::Skin);
+            m.materials.push(oris_mesh::Material::Skin);
         }
     }
     m
@@ -252,7 +252,7 @@ fn closed_parts_behind_other_surfaces() {
         }
         for t in [[0, 1, 2], [0, 2, 3]] {
             mesh.triangles.push(t.map(|i| base + i));
-            mesh.materials.push(oris_core::Material::Lips);
+            mesh.materials.push(oris_mesh::Material::Lips);
         }
         let fast = render(&mesh, &mesh.positions, &cam, &opts);
         let reference = render_supersampled(&mesh, &mesh.positions, &cam, &opts);

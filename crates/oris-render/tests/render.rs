@@ -4,7 +4,7 @@ mod common;
 
 use common::{canonical_face, close, covered, triangles};
 use glam::Vec3;
-use oris_core::mesh::Material;
+use oris_mesh::Material;
 use oris_render::{render, Camera, Look, Palette, RenderOptions, View};
 
 /// Looking down -z at the origin from z = 10, 40 degrees vertical.

@@ -1,4 +1,4 @@
-//! Cross-checks the committed asset (crates/oris-core/assets/mediapipe/canonical_face.obj,
+//! Cross-checks the committed asset (crates/oris-face/assets/mediapipe/canonical_face.obj,
 //! made by tools/import-mediapipe.sh) against MediaPipe's own
 //! canonical_face_model.obj in the shared data folder beside the repository.
 //!
@@ -17,7 +17,7 @@ use std::collections::HashMap;
 
 const ASSET: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../../crates/oris-core/assets/mediapipe/canonical_face.obj"
+    "/../../crates/oris-face/assets/mediapipe/canonical_face.obj"
 );
 const SHARED: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),

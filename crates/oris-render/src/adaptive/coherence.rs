@@ -32,7 +32,7 @@ use super::setup::PVert;
 use super::{Renderer, BAND_ROWS, ONE};
 use crate::camera::Camera;
 use crate::RenderOptions;
-use oris_core::mesh::{Material, TriMesh};
+use oris_mesh::{Material, TriMesh};
 
 /// No rectangle.
 const EMPTY: [i32; 4] = [i32::MAX, i32::MIN, i32::MAX, i32::MIN];

@@ -62,7 +62,7 @@ use crate::camera::Camera;
 use crate::shade::{self, Prepared};
 use crate::RenderOptions;
 use glam::{Vec3, Vec3A};
-use oris_core::mesh::{Material, TriMesh};
+use oris_mesh::{Material, TriMesh};
 use parts::{Cull, Parts};
 use setup::PVert;
 use shading::{Composite, Lanes};

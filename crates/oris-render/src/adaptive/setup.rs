@@ -8,7 +8,7 @@ use super::parts::Cull;
 use super::{RTri, Renderer, STri, Topo, HALF, NONE, ONE, SUB};
 use crate::camera::Camera;
 use glam::{Vec3, Vec3A};
-use oris_core::mesh::{Material, TriMesh};
+use oris_mesh::{Material, TriMesh};
 
 /// Triangles reaching farther than this many *samples* from the image are dropped
 /// (keeps every fine-grid edge function inside an i64), as in the reference.

@@ -4,7 +4,8 @@
 use super::setup::snap;
 use super::*;
 use crate::{Camera, RenderOptions, View};
-use oris_core::{Face, Material, Pose, PoseField, Rig, TriMesh};
+use oris_face::{Face, Pose, PoseField, Rig};
+use oris_mesh::{Material, TriMesh};
 use std::sync::atomic::Ordering;
 
 /// The AVX2 paths (spans, lighting) and the portable ones give the same bytes.

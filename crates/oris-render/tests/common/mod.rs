@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use glam::Vec3;
-use oris_core::mesh::{Material, TriMesh};
+use oris_mesh::{Material, TriMesh};
 use std::path::PathBuf;
 
 /// The MediaPipe canonical face as published, from the repository's data/mediapipe.

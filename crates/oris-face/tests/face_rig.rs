@@ -1,10 +1,10 @@
 //! The prepared canonical face and the default rig, checked with numbers.
 
 use glam::Vec3;
-use oris_core::face::Part;
-use oris_core::mesh::Material;
-use oris_core::rig::{ControlKind, RigSpec, DEFAULT_RIG};
-use oris_core::{pose::evaluate_direct, Face, Pose, PoseField, Rig};
+use oris_face::face::Part;
+use oris_mesh::Material;
+use oris_face::rig::{ControlKind, RigSpec, DEFAULT_RIG};
+use oris_face::{pose::evaluate_direct, Face, Pose, PoseField, Rig};
 use std::sync::OnceLock;
 
 fn setup() -> &'static (Face, Rig, PoseField) {

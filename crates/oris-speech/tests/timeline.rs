@@ -1,14 +1,14 @@
 //! Transcriptions to poses over time: closures, vowel targets, determinism, frame counts.
 
-use oris_core::expression::Expressions;
-use oris_core::measure::measure;
-use oris_core::phoneme::{Alphabets, Inventory};
-use oris_core::speech::{resolve_phones, Label, Phone};
-use oris_core::timeline::{
+use oris_speech::expression::Expressions;
+use oris_face::measure::measure;
+use oris_speech::phoneme::{Alphabets, Inventory};
+use oris_speech::speech::{resolve_phones, Label, Phone};
+use oris_speech::timeline::{
     animate, animate_at, AnimationOptions, Coarticulation, EmotionTrack, EyeOptions, Library, Mode,
 };
-use oris_core::viseme::{BlendMode, BlendRules, Visemes};
-use oris_core::{Face, PoseField, Rig};
+use oris_speech::viseme::{BlendMode, BlendRules, Visemes};
+use oris_face::{Face, PoseField, Rig};
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
@@ -101,7 +101,7 @@ fn happy(weight: f32) -> Vec<EmotionTrack> {
     }]
 }
 
-fn gap(w: &W, pose: &oris_core::Pose) -> f32 {
+fn gap(w: &W, pose: &oris_face::Pose) -> f32 {
     measure(&w.face, &w.rig, &w.field.evaluate(&w.rig, pose)).lip_opening
 }
 
@@ -189,7 +189,7 @@ fn linear_mode_reaches_each_vowel_at_its_centre() {
     )
     .unwrap();
     let posture = |code: &str| w.visemes.get(code).unwrap().at(0.0).to_pose(&w.rig);
-    let dist = |a: &oris_core::Pose, b: &oris_core::Pose| {
+    let dist = |a: &oris_face::Pose, b: &oris_face::Pose| {
         a.values
             .iter()
             .zip(&b.values)
@@ -304,7 +304,7 @@ fn dynamic_mode_is_smooth_and_lags_its_targets() {
     )
     .unwrap();
     let jaw = w.rig.control("jaw").unwrap();
-    let step = |a: &oris_core::timeline::Animation| {
+    let step = |a: &oris_speech::timeline::Animation| {
         a.poses
             .windows(2)
             .map(|p| (p[1].values[jaw] - p[0].values[jaw]).abs())
@@ -314,7 +314,7 @@ fn dynamic_mode_is_smooth_and_lags_its_targets() {
     // at most 0.25 of the jaw's range a frame (5.5 degrees, 165 degrees/s: the top of human
     // jaw speeds in speech), and smoother than the linear track's corners
     assert!(sd < 0.25, "dynamic jaw moves at most {sd} a frame");
-    let accel = |a: &oris_core::timeline::Animation| {
+    let accel = |a: &oris_speech::timeline::Animation| {
         a.poses
             .windows(3)
             .map(|p| (p[2].values[jaw] - 2.0 * p[1].values[jaw] + p[0].values[jaw]).abs())

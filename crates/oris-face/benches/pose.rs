@@ -3,9 +3,10 @@
 //! Every control is active (the worst case for the sparse sum).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use oris_core::description::{FaceDescription, CANONICAL_OBJ};
-use oris_core::pose::evaluate_direct;
-use oris_core::{Face, Pose, PoseField, Rig, TriMesh};
+use oris_face::description::{FaceDescription, CANONICAL_OBJ};
+use oris_face::pose::evaluate_direct;
+use oris_face::{Face, Pose, PoseField, Rig};
+use oris_mesh::TriMesh;
 use std::hint::black_box;
 
 fn face_with(subdivisions: u32) -> Face {

@@ -1,0 +1,21 @@
+//! oris-speech: from timed speech to one muscle pose per frame.
+//!
+//! Data flows one way through this crate: labelled intervals are resolved through the
+//! phoneme layer ([`phoneme`]: the DECtalk inventory and its alphabets) into gap-free phones
+//! ([`speech`]); the viseme table ([`viseme`]) and the emotions and action units
+//! ([`expression`]) give postures; the [`timeline`] coarticulates the phones, blends them
+//! with emotion tracks and adds blinks and gaze, frame by frame. The face is reached only
+//! through its control interface ([`Rig`]'s control list, [`Pose`], [`ControlKind`],
+//! [`Lid`]): this crate knows no vertices, meshes, images or files on disk.
+
+pub mod expression;
+pub mod phoneme;
+pub mod speech;
+pub mod timeline;
+pub mod viseme;
+
+// The face's control interface, the only part of oris-face this crate uses.
+pub(crate) use oris_face::{datafile, eye, pose, rig};
+pub use oris_face::eye::Lid;
+pub use oris_face::rig::ControlKind;
+pub use oris_face::{Pose, Rig};
