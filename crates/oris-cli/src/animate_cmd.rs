@@ -1,27 +1,18 @@
 //! `oris animate` and `oris demo`: a transcription (and audio) in, talking video, muscle
 //! curves and the lip-trajectory plot out.
 
-use crate::curves;
-use crate::face_args::{parse_size, write_png, FaceArgs};
+use crate::character_args::{parse_size, parse_view, FaceArgs, LibraryArgs};
 use crate::input_error;
-use crate::plot;
-use crate::pose_cmd::{framed_camera, parse_view};
-use crate::posture_args::{Library as PostureLibrary, LibraryArgs};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
-use oris_speech::expression::Posture;
-use oris_face::measure::measure;
-use oris_speech::phoneme::{Alphabet, Alphabets, Inventory};
-use oris_speech::speech::{resolve_phones, Label, Phone};
-use oris_speech::timeline::{
-    animate, Animation, AnimationOptions, Coarticulation, EmotionTrack, EyeOptions, Library, Mode,
+use oris::speech::phoneme::Alphabet;
+use oris::speech::timeline::{EyeOptions, Mode};
+use oris::speech::viseme::BlendMode;
+use oris::{
+    tracks, Curves, LipPlot, Performance, PerformanceOptions, Quality, Sink, Speech,
+    TranscriptOptions, Video, VideoSettings,
 };
-use oris_speech::viseme::BlendMode;
-use oris_face::{Face, PoseField, Rig};
-use oris_render::RenderOptions;
 use std::path::{Path, PathBuf};
-
-pub const DEMO_TRANSCRIPT: &str = include_str!("../assets/demo_one_five_zero_zero_six.json");
 
 #[derive(Args)]
 pub struct AnimateArgs {
@@ -108,7 +99,7 @@ pub struct CommonArgs {
     /// More x264 options over the preset, `key=value:key=value` ("" for none). The
     /// default (full-pixel diamond motion search, no 8x8 transform, no weighted
     /// prediction) encodes a rendered face 30% faster for files about 15% larger.
-    #[arg(long, default_value = oris_media::DEFAULT_X264_PARAMS)]
+    #[arg(long, default_value = oris::media::DEFAULT_X264_PARAMS)]
     pub x264_params: String,
     /// No progress bar or messages.
     #[arg(long, short = 'q')]
@@ -119,232 +110,10 @@ pub struct CommonArgs {
     pub face: FaceArgs,
 }
 
-/// Parse a track's time span "S-E[/ONSET[/OFFSET]]" (seconds); None: the whole utterance.
-fn span(spec: &str, text: Option<&str>) -> Result<(f64, f64, f64, f64)> {
-    let Some(text) = text else {
-        return Ok((0.0, f64::INFINITY, 0.0, 0.0));
-    };
-    let bad = |what: &str| {
-        input_error(format!(
-            "'{spec}': {what} (expected @START-END[/ONSET[/OFFSET]] in seconds)"
-        ))
-    };
-    let mut parts = text.split('/');
-    let (a, b) = parts
-        .next()
-        .unwrap_or("")
-        .split_once('-')
-        .ok_or_else(|| bad("no START-END"))?;
-    let num = |v: &str, what: &str| {
-        v.trim()
-            .parse::<f64>()
-            .ok()
-            .filter(|x| x.is_finite() && *x >= 0.0)
-            .ok_or_else(|| bad(&format!("bad {what} '{v}'")))
-    };
-    let (a, b) = (num(a, "start")?, num(b, "end")?);
-    if b <= a {
-        return Err(bad("END must be after START"));
-    }
-    let default_ramp = 0.25f64.min((b - a) / 3.0);
-    let onset = parts
-        .next()
-        .map(|v| num(v, "onset"))
-        .transpose()?
-        .unwrap_or(default_ramp);
-    let offset = parts
-        .next()
-        .map(|v| num(v, "offset"))
-        .transpose()?
-        .unwrap_or(onset);
-    if onset + offset > b - a + 1e-9 {
-        return Err(bad("onset + offset is longer than the track"));
-    }
-    Ok((a, b, onset, offset))
-}
-
-/// An emotion track NAME[:WEIGHT][@S-E[/ON[/OFF]]].
-fn emotion_track(spec: &str, lib: &PostureLibrary) -> Result<EmotionTrack> {
-    let (head, when) = match spec.split_once('@') {
-        Some((h, s)) => (h, Some(s)),
-        None => (spec, None),
-    };
-    let (name, weight) = match head.split_once(':') {
-        Some((n, w)) => (
-            n,
-            w.parse::<f32>()
-                .map_err(|_| input_error(format!("--emotion '{spec}': '{w}' is not a weight")))?,
-        ),
-        None => (head, 1.0),
-    };
-    if !(0.0..=1.0).contains(&weight) {
-        return Err(input_error(format!(
-            "--emotion '{spec}': weight must be 0 to 1"
-        )));
-    }
-    let posture = lib
-        .expressions
-        .emotion(name, 1.0)
-        .map_err(|e| input_error(format!("--emotion '{spec}': {e}")))?;
-    let (start, end, onset, offset) = span(spec, when)?;
-    Ok(EmotionTrack {
-        posture,
-        weight,
-        start,
-        end,
-        onset,
-        offset,
-    })
-}
-
-/// An action-unit track AUS[@S-E[/ON[/OFF]]], e.g. "1+2:0.6@0.5-1.5".
-fn au_track(spec: &str, lib: &PostureLibrary) -> Result<EmotionTrack> {
-    let (aus, when) = match spec.split_once('@') {
-        Some((h, s)) => (h, Some(s)),
-        None => (spec, None),
-    };
-    let posture: Posture = lib
-        .expressions
-        .parse_aus(aus)
-        .map_err(|e| input_error(format!("--au '{spec}': {e}")))?;
-    let (start, end, onset, offset) = span(spec, when)?;
-    Ok(EmotionTrack {
-        posture,
-        weight: 1.0,
-        start,
-        end,
-        onset,
-        offset,
-    })
-}
-
-#[derive(serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct TrackSpec {
-    #[serde(default)]
-    emotion: Option<String>,
-    #[serde(default)]
-    aus: Option<String>,
-    #[serde(default = "one")]
-    weight: f32,
-    #[serde(default)]
-    start: f64,
-    #[serde(default)]
-    end: Option<f64>,
-    #[serde(default)]
-    onset: f64,
-    #[serde(default)]
-    offset: f64,
-}
-
-fn one() -> f32 {
-    1.0
-}
-
-#[derive(serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct TrackFile {
-    track: Vec<TrackSpec>,
-}
-
-/// Emotion tracks from a TOML file of `[[track]]` tables (emotion or aus, weight, start, end,
-/// onset, offset; seconds).
-fn track_file(path: &Path, lib: &PostureLibrary) -> Result<Vec<EmotionTrack>> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| input_error(format!("{}: cannot read: {e}", path.display())))?;
-    let name = path.display().to_string();
-    let f: TrackFile = toml::from_str(&text).map_err(|e| {
-        input_error(format!(
-            "{name}: {}",
-            oris_face::datafile::toml_message(&text, &e)
-        ))
-    })?;
-    f.track
-        .iter()
-        .enumerate()
-        .map(|(i, t)| {
-            let what = format!("{name}: track {}", i + 1);
-            let mut posture = Posture::default();
-            if let Some(e) = &t.emotion {
-                posture.add_posture(
-                    &lib.expressions
-                        .emotion(e, 1.0)
-                        .map_err(|r| input_error(format!("{what}: {r}")))?,
-                );
-            }
-            if let Some(a) = &t.aus {
-                posture.add_posture(
-                    &lib.expressions
-                        .parse_aus(a)
-                        .map_err(|r| input_error(format!("{what}: {r}")))?,
-                );
-            }
-            let end = t.end.unwrap_or(f64::INFINITY);
-            if t.emotion.is_none() && t.aus.is_none() {
-                return Err(input_error(format!("{what}: give `emotion` or `aus`")));
-            }
-            // (written so that NaN fails every test)
-            let ordered = t.start >= 0.0 && end > t.start;
-            if !(0.0..=1.0).contains(&t.weight) || !ordered || t.onset < 0.0 || t.offset < 0.0 {
-                return Err(input_error(format!(
-                    "{what}: need weight 0..1, 0 <= start < end, onset and offset >= 0"
-                )));
-            }
-            Ok(EmotionTrack {
-                posture,
-                weight: t.weight,
-                start: t.start,
-                end,
-                onset: t.onset,
-                offset: t.offset,
-            })
-        })
-        .collect()
-}
-
-fn labels_of(
-    bytes: &[u8],
-    name: &str,
-    format: Option<&str>,
-) -> Result<(Vec<Label>, Option<Alphabet>, f64)> {
-    let mut opts = oris_transcript::ParseOptions::default();
-    if let Some(f) = format {
-        opts.format = Some(
-            oris_transcript::Format::from_name(f)
-                .ok_or_else(|| input_error(format!("unknown --format '{f}'")))?,
-        );
-    }
-    let t = oris_transcript::parse(bytes, name, &opts).map_err(|e| input_error(e.to_string()))?;
-    let tier = t
-        .phone_tier()
-        .ok_or_else(|| input_error(format!("{name}: no phone tier found")))?;
-    let hint = match tier.kind {
-        oris_transcript::TierKind::MouthShapes => Some(Alphabet::Rhubarb),
-        _ => t.alphabet.as_deref().and_then(|a| a.parse().ok()),
-    };
-    let end = tier.segments.iter().map(|s| s.end).fold(0.0, f64::max);
-    let labels = tier
-        .segments
-        .iter()
-        .map(|s| Label {
-            start: s.start,
-            end: s.end,
-            text: s.label.clone(),
-            location: format!("{name}:{}", s.line),
-        })
-        .collect();
-    Ok((labels, hint, end))
-}
-
 pub fn run_animate(a: AnimateArgs) -> Result<()> {
-    let bytes = std::fs::read(&a.transcript)
-        .map_err(|e| input_error(format!("{}: cannot read: {e}", a.transcript.display())))?;
-    run(
-        &bytes,
-        &a.transcript.display().to_string(),
-        a.common,
-        "animation.mp4",
-    )
+    run(a.common, "animation.mp4", |opts, audio| {
+        Speech::from_transcript_file(&a.transcript, audio, opts)
+    })
 }
 
 pub fn run_demo(a: DemoArgs) -> Result<()> {
@@ -357,180 +126,136 @@ pub fn run_demo(a: DemoArgs) -> Result<()> {
         c.output = Some("demo.mp4".into());
         c.plot = Some("demo_lips.svg".into());
     }
-    run(
-        DEMO_TRANSCRIPT.as_bytes(),
-        "<embedded demo: one five zero zero six>",
-        c,
-        "demo.mp4",
-    )
+    run(c, "demo.mp4", |opts, audio| Speech::demo(audio, opts))
 }
 
-fn run(bytes: &[u8], name: &str, c: CommonArgs, default_output: &str) -> Result<()> {
-    let view = parse_view(&c.view)?;
-    let mode: Mode = c.mode.parse().map_err(input_error)?;
-    let blend: BlendMode = c.blend.parse().map_err(input_error)?;
-    let (face, rig) = c.face.load()?;
-    let lib = c.library.load(&rig)?;
-    let audio = match &c.audio {
-        Some(p) => Some(oris_media::read_audio(p).map_err(|e| input_error(e.to_string()))?),
-        None => None,
-    };
-    let (labels, hint, end) = labels_of(bytes, name, c.format.as_deref())?;
+fn transcript_options(c: &CommonArgs) -> Result<TranscriptOptions> {
     let alphabet = match &c.alphabet {
         Some(s) => Some(
             s.parse::<Alphabet>()
                 .map_err(|e| input_error(format!("--alphabet: {e}")))?,
         ),
-        None => hint,
+        None => None,
     };
-    let duration = match (&audio, c.duration) {
-        (Some(au), _) => au.duration(),
-        (None, Some(d)) if d.is_finite() && d > 0.0 => d,
-        (None, Some(d)) => return Err(input_error(format!("--duration {d} must be positive"))),
-        (None, None) => end,
-    };
-    let inventory = Inventory::dectalk();
-    let (phones, used) = resolve_phones(
-        &labels,
+    Ok(TranscriptOptions {
+        format: c.format.clone(),
         alphabet,
-        Alphabets::dectalk(),
-        inventory,
-        Some(duration),
-    )
-    .map_err(|e| input_error(e.to_string()))?;
-    let mut tracks: Vec<EmotionTrack> = c
+        duration: c.duration,
+    })
+}
+
+/// The options are checked first, then the character is loaded, then the speech read.
+fn run(
+    c: CommonArgs,
+    default_output: &str,
+    speech: impl FnOnce(&TranscriptOptions, Option<&Path>) -> oris::Result<Speech>,
+) -> Result<()> {
+    let view = parse_view(&c.view)?;
+    let mode: Mode = c.mode.parse().map_err(input_error)?;
+    let blend: BlendMode = c.blend.parse().map_err(input_error)?;
+    let framing: oris::Framing = c.frame.parse()?;
+    let character = crate::character_args::load(&c.face, &c.library)?;
+    let speech = speech(&transcript_options(&c)?, c.audio.as_deref())?;
+    let mut tracks = c
         .emotions
         .iter()
-        .map(|s| emotion_track(s, &lib))
-        .collect::<Result<_>>()?;
+        .map(|s| tracks::emotion_track(s, &character.expressions))
+        .collect::<oris::Result<Vec<_>>>()?;
     for au in &c.aus {
-        tracks.push(au_track(au, &lib)?);
+        tracks.push(tracks::au_track(au, &character.expressions)?);
     }
     if let Some(p) = &c.emotion_tracks {
-        tracks.extend(track_file(p, &lib)?);
+        tracks.extend(tracks::track_file(p, &character.expressions)?);
     }
-    let co = Coarticulation::embedded();
-    let tl = Library {
-        visemes: &lib.visemes,
-        rules: &lib.rules,
-        inventory,
-        coarticulation: &co,
-    };
-    let eyes = EyeOptions {
-        blinks: !c.no_blinks,
-        saccades: !c.no_saccades,
-        ..EyeOptions::default()
-    };
-    let opts = AnimationOptions {
+    let options = PerformanceOptions {
         fps: c.fps,
-        duration,
         mode,
         blend,
-        eyes,
+        eyes: EyeOptions {
+            blinks: !c.no_blinks,
+            saccades: !c.no_saccades,
+            ..EyeOptions::default()
+        },
         seed: c.seed,
     };
-    let anim = animate(&rig, &tl, &phones, &tracks, &opts).map_err(input_error)?;
+    let performance = Performance::new(&character, &speech, &tracks, &options)?;
     if !c.quiet {
         eprintln!(
-            "oris: {name}: {} phones ({}), {:.2} s, {} frames at {} fps, {} mode",
-            phones.len(),
-            used,
-            duration,
-            anim.poses.len(),
+            "oris: {}: {} phones ({}), {:.2} s, {} frames at {} fps, {} mode",
+            speech.name,
+            speech.phones.len(),
+            speech.alphabet,
+            speech.duration,
+            performance.frames(),
             c.fps,
             c.mode
         );
     }
+    let mut sinks: Vec<Box<dyn Sink>> = vec![];
     if let Some(p) = &c.curves {
-        let text = match p.extension().and_then(|e| e.to_str()) {
-            Some("json") => curves::json(&rig, &anim),
-            Some("csv") => curves::csv(&rig, &anim),
-            _ => {
-                return Err(input_error(format!(
-                    "{}: --curves must end in .csv or .json",
-                    p.display()
-                )))
-            }
-        };
-        curves::write_atomic(p, &text)?;
+        sinks.push(Box::new(Curves::new(p)));
     }
-    let field = PoseField::new(&face, &rig);
     if let Some(p) = &c.plot {
-        write_plot(p, &face, &rig, &field, &anim, &phones, duration, name)?;
+        sinks.push(Box::new(LipPlot::new(p)));
     }
     let output = match (&c.output, &c.curves, &c.plot) {
         (Some(o), _, _) => Some(o.clone()),
         (None, None, None) => Some(PathBuf::from(default_output)),
         _ => None,
     };
+    // every output is checked before any is written
+    for sink in &sinks {
+        sink.check()?;
+    }
+    for sink in &mut sinks {
+        sink.write(&character, &performance)?;
+    }
     if let Some(out) = output {
-        let camera = framed_camera(&face, view, c.size.0 as f32 / c.size.1 as f32, &c.frame)?;
-        let ropts = RenderOptions {
-            supersample: c.supersample.clamp(1, 4),
-            ..RenderOptions::new(c.size.0, c.size.1)
-        };
-        let job = crate::video::Job {
-            face: &face,
-            rig: &rig,
-            field: &field,
-            camera: &camera,
-            ropts: &ropts,
-            audio: audio.as_ref(),
-            audio_path: c.audio.as_deref(),
-            quiet: c.quiet,
-            quality: crate::video::Quality {
+        let settings = VideoSettings {
+            width: c.size.0,
+            height: c.size.1,
+            view,
+            framing,
+            supersample: c.supersample,
+            quality: Quality {
                 preset: c.preset.clone(),
                 crf: c.crf,
                 params: c.x264_params.clone(),
             },
         };
-        crate::video::write(&out, &anim, &job)?;
+        let audio = speech.audio.as_ref().map(|(a, p)| (a, p.as_path()));
+        let frames = performance.frames();
+        let bar = (!c.quiet && frames as f64 > c.fps).then(|| crate::progress_bar(frames));
+        let mut video = Video::new(&out, settings, audio).on_progress(|n| {
+            if let Some(b) = &bar {
+                b.set_position(n as u64);
+            }
+        });
+        video.write(&character, &performance)?;
+        let report = video.report().expect("written").clone();
+        drop(video);
+        if let Some(b) = bar {
+            b.finish_and_clear();
+        }
+        if report.ffmpeg_missing {
+            eprintln!(
+                "oris: ffmpeg was not found, so no video: wrote PNG frames and the audio as WAV to {} instead.\n      Install ffmpeg (e.g. `apt-get install ffmpeg`) or set ORIS_FFMPEG to make {}.",
+                report.output.display(),
+                out.display()
+            );
+        }
+        if !c.quiet {
+            let s = report.split;
+            eprintln!(
+                "oris: wrote {} ({} frames; deform {:.2} s and render {:.2} s summed over {} threads, encoding waited {:.2} s)",
+                report.output.display(),
+                report.frames,
+                s.deform,
+                s.render,
+                report.workers,
+                s.encode
+            );
+        }
     }
     Ok(())
-}
-
-#[allow(clippy::too_many_arguments)]
-fn write_plot(
-    path: &Path,
-    face: &Face,
-    rig: &Rig,
-    field: &PoseField,
-    anim: &Animation,
-    phones: &[Phone],
-    duration: f64,
-    name: &str,
-) -> Result<()> {
-    let mut track = plot::LipTrack {
-        times: anim.times.clone(),
-        opening: vec![],
-        width: vec![],
-        phones: vec![],
-        duration,
-    };
-    let mut buf = Vec::new();
-    for p in &anim.poses {
-        field.evaluate_into(rig, p, &mut buf);
-        let m = measure(face, rig, &buf);
-        track.opening.push(m.lip_opening);
-        track.width.push(m.lip_width);
-    }
-    track.phones = phones
-        .iter()
-        .filter(|p| p.code != "_")
-        .map(|p| (p.start, p.end, p.code.clone()))
-        .collect();
-    let short = Path::new(name)
-        .file_name()
-        .and_then(|f| f.to_str())
-        .unwrap_or(name);
-    let title = format!("oris: lip trajectory of {short}");
-    match path.extension().and_then(|e| e.to_str()) {
-        Some("svg") => curves::write_atomic(path, &plot::svg(&track, &title)),
-        Some("png") => write_png(&plot::png(&track, &title), path),
-        _ => Err(input_error(format!(
-            "{}: --plot must end in .svg or .png",
-            path.display()
-        ))),
-    }
-    .with_context(|| "writing the plot")
 }

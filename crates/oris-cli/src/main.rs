@@ -1,19 +1,17 @@
-//! The `oris` command line: a thin layer over oris-core and oris-render.
+//! The `oris` command line: argument parsing, messages and exit codes over the `oris`
+//! library, which does the work.
 //!
 //! Exit codes: 0 success; 1 failure while working (an output could not be written); 2 bad
 //! input (unknown muscle, value out of range, malformed rig or mesh, bad arguments).
 
 mod animate_cmd;
-mod curves;
-mod evaluate;
-mod face_args;
+mod character_args;
+mod evaluate_cmd;
 mod measure_cmd;
 mod muscles;
-mod plot;
 mod pose_cmd;
 mod posture_args;
-mod sheet;
-mod video;
+mod sheet_cmd;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -36,11 +34,11 @@ enum Command {
     /// The paper's example, "one five zero zero six", happy, from an embedded transcription.
     Demo(animate_cmd::DemoArgs),
     /// The perceptual evaluation of the paper (Table 2 classes): stimuli, scoring, model observer.
-    Evaluate(evaluate::EvaluateArgs),
+    Evaluate(evaluate_cmd::EvaluateArgs),
     /// Render one posed face to a PNG.
     Pose(pose_cmd::PoseArgs),
     /// Render a labelled contact sheet (`muscles`: one tile per muscle at full contraction).
-    Sheet(sheet::SheetArgs),
+    Sheet(sheet_cmd::SheetArgs),
     /// List the rig's muscles and other controls with what each does.
     Muscles(muscles::MusclesArgs),
     /// Measure a posture (or every viseme): lip opening, width, protrusion, jaw, teeth, tongue.
@@ -65,14 +63,26 @@ pub fn input_error(msg: impl Into<String>) -> anyhow::Error {
     anyhow::Error::new(InputError(msg.into()))
 }
 
+/// The progress bar of renders longer than a second.
+pub fn progress_bar(frames: usize) -> indicatif::ProgressBar {
+    let b = indicatif::ProgressBar::new(frames as u64);
+    b.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} frames, {eta} left")
+            .expect("a valid template")
+            .progress_chars("=> "),
+    );
+    b.set_message("rendering");
+    b
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Animate(a) => animate_cmd::run_animate(a),
         Command::Demo(a) => animate_cmd::run_demo(a),
-        Command::Evaluate(a) => evaluate::run(a),
+        Command::Evaluate(a) => evaluate_cmd::run(a),
         Command::Pose(a) => pose_cmd::run(a),
-        Command::Sheet(a) => sheet::run(a),
+        Command::Sheet(a) => sheet_cmd::run(a),
         Command::Muscles(a) => muscles::run(a),
         Command::Measure(a) => measure_cmd::run(a),
         Command::Expressions(a) => muscles::run_expressions(a),
@@ -81,7 +91,10 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("oris: error: {e:#}");
-            if e.downcast_ref::<InputError>().is_some() {
+            let input = e.downcast_ref::<InputError>().is_some()
+                || e.downcast_ref::<oris::Error>()
+                    .is_some_and(oris::Error::is_input);
+            if input {
                 ExitCode::from(2)
             } else {
                 ExitCode::from(1)

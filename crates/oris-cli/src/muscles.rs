@@ -1,10 +1,9 @@
 //! `oris muscles`: the rig's controls and what each does.
 
-use crate::face_args::FaceArgs;
-use crate::posture_args::LibraryArgs;
+use crate::character_args::{FaceArgs, LibraryArgs};
 use anyhow::Result;
 use clap::Args;
-use oris_face::rig::ControlKind;
+use oris::face::rig::ControlKind;
 
 #[derive(Args)]
 pub struct MusclesArgs {
@@ -13,7 +12,8 @@ pub struct MusclesArgs {
 }
 
 pub fn run(a: MusclesArgs) -> Result<()> {
-    let (_face, rig) = a.face.load()?;
+    let character = crate::character_args::load(&a.face, &LibraryArgs::default())?;
+    let rig = &character.rig;
     println!("{} muscles ({} linear, 1 sphincter) plus jaw rotation; eyelids and gaze beyond the paper.\n", rig.muscle_count(), rig.linear.len());
     println!(
         "{:<46} {:<10} {:<6} {:>6} {:>5}  does",
@@ -50,8 +50,7 @@ pub struct ExpressionsArgs {
 }
 
 pub fn run_expressions(a: ExpressionsArgs) -> Result<()> {
-    let (_face, rig) = a.face.load()?;
-    let lib = a.library.load(&rig)?;
+    let lib = crate::character_args::load(&a.face, &a.library)?;
     println!("Emotions (--emotion NAME[:intensity]):");
     for e in lib.expressions.emotions.values() {
         println!(

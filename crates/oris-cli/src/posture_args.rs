@@ -1,94 +1,13 @@
 //! Building a pose from the command line: emotions, action units, a viseme, the blend, and
-//! direct control values; plus the expression and viseme libraries (embedded or user files).
+//! direct control values.
 
 use crate::input_error;
 use anyhow::Result;
 use clap::Args;
-use oris_speech::expression::{Expressions, Posture};
-use oris_speech::viseme::{blend, BlendMode, BlendRules, Visemes};
-use oris_face::{Pose, Rig};
-use std::path::PathBuf;
-
-#[derive(Args, Clone, Debug, Default)]
-pub struct LibraryArgs {
-    /// Extra or replacement action units (TOML like assets/expressions/facs.toml).
-    #[arg(long = "facs", value_name = "FILE")]
-    pub facs_file: Option<PathBuf>,
-    /// Extra or replacement emotions (TOML like assets/expressions/emotions.toml).
-    #[arg(long = "emotions", value_name = "FILE")]
-    pub emotions_file: Option<PathBuf>,
-    /// Extra or replacement visemes (TOML like assets/visemes/dectalk.toml).
-    #[arg(long = "visemes", value_name = "FILE")]
-    pub visemes_file: Option<PathBuf>,
-}
-
-pub struct Library {
-    pub expressions: Expressions,
-    pub visemes: Visemes,
-    pub rules: BlendRules,
-}
-
-fn read(path: &PathBuf) -> Result<String> {
-    std::fs::read_to_string(path)
-        .map_err(|e| input_error(format!("{}: cannot read: {e}", path.display())))
-}
-
-impl LibraryArgs {
-    pub fn load(&self, rig: &Rig) -> Result<Library> {
-        let mut expressions = Expressions::embedded();
-        if let Some(p) = &self.facs_file {
-            expressions
-                .add_facs(&read(p)?, &p.display().to_string())
-                .map_err(|e| input_error(e.to_string()))?;
-        }
-        if let Some(p) = &self.emotions_file {
-            expressions
-                .add_emotions(&read(p)?, &p.display().to_string())
-                .map_err(|e| input_error(e.to_string()))?;
-        }
-        let mut visemes = Visemes::embedded();
-        if let Some(p) = &self.visemes_file {
-            visemes
-                .add(&read(p)?, &p.display().to_string())
-                .map_err(|e| input_error(e.to_string()))?;
-        }
-        let rules = BlendRules::embedded();
-        let source = |p: &Option<PathBuf>, d: &str| {
-            p.as_ref()
-                .map(|p| p.display().to_string())
-                .unwrap_or(d.to_string())
-        };
-        for e in expressions.emotions.values() {
-            e.posture.check(rig).map_err(|r| {
-                input_error(format!(
-                    "{}: emotion '{}': {r}",
-                    source(&self.emotions_file, "embedded emotions"),
-                    e.name
-                ))
-            })?;
-        }
-        for au in expressions.aus.values() {
-            au.posture.check(rig).map_err(|r| {
-                input_error(format!(
-                    "{}: AU {}: {r}",
-                    source(&self.facs_file, "embedded FACS"),
-                    au.code
-                ))
-            })?;
-        }
-        visemes.check(rig, &rules).map_err(|r| {
-            input_error(format!(
-                "{}: {r}",
-                source(&self.visemes_file, "embedded visemes")
-            ))
-        })?;
-        Ok(Library {
-            expressions,
-            visemes,
-            rules,
-        })
-    }
-}
+use oris::face::Pose;
+use oris::speech::expression::Posture;
+use oris::speech::viseme::{blend, BlendMode};
+use oris::Character;
 
 #[derive(Args, Clone, Debug, Default)]
 pub struct PostureArgs {
@@ -127,7 +46,7 @@ fn split_value(item: &str, sep: char, default: f32, what: &str) -> Result<(Strin
 
 impl PostureArgs {
     /// The emotion side of the blend: every --emotion and --au summed.
-    pub fn emotion_posture(&self, lib: &Library) -> Result<Posture> {
+    pub fn emotion_posture(&self, lib: &Character) -> Result<Posture> {
         let mut p = Posture::default();
         for e in &self.emotions {
             let (name, i) = split_value(e, ':', 1.0, "--emotion")?;
@@ -143,7 +62,8 @@ impl PostureArgs {
         Ok(p)
     }
 
-    pub fn pose(&self, rig: &Rig, lib: &Library) -> Result<Pose> {
+    pub fn pose(&self, lib: &Character) -> Result<Pose> {
+        let rig = &lib.rig;
         let emotion = self.emotion_posture(lib)?;
         let mode: BlendMode = self.blend.parse().map_err(input_error)?;
         let (we, wv) = self

@@ -270,7 +270,11 @@ fn perceptual_evaluation_stimuli_scoring_and_model_observer() {
 fn another_face_mesh_works_through_its_description_and_bad_ones_are_named() {
     let mesh = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../data/mediapipe/canonical_face_model.obj");
-    assert!(mesh.exists(), "{} is missing from the repository", mesh.display());
+    assert!(
+        mesh.exists(),
+        "{} is missing from the repository",
+        mesh.display()
+    );
     let desc =
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../oris-face/assets/mediapipe/face.toml");
     let out = tmp("other_face.png");

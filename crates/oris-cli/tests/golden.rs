@@ -11,7 +11,9 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn data(name: &str) -> String {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data/speech").join(name);
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/speech")
+        .join(name);
     assert!(p.exists(), "{} is missing from the repository", p.display());
     p.to_str().unwrap().to_string()
 }
@@ -85,7 +87,10 @@ fn curves_in_every_mode_and_blend_are_pinned() {
         ("bobby coarticulated", &["-e", "happiness:0.6@0.2-1.0"][..]),
         ("bobby linear", &["--mode", "linear", "--au", "1+2:0.5"][..]),
         ("bobby dynamic", &["--mode", "dynamic", "-e", "anger"][..]),
-        ("bobby weighted", &["--blend", "weighted", "-e", "sadness:0.8"][..]),
+        (
+            "bobby weighted",
+            &["--blend", "weighted", "-e", "sadness:0.8"][..],
+        ),
     ] {
         let (csv, json) = (tmp("c.csv"), tmp("c.json"));
         let mut args = vec!["animate", "-t", &bobby, "--seed", "7"];
@@ -102,7 +107,13 @@ fn curves_in_every_mode_and_blend_are_pinned() {
     ] {
         let csv = tmp("m.csv");
         oris(
-            &["animate", "-t", &data(file), "--curves", csv.to_str().unwrap()],
+            &[
+                "animate",
+                "-t",
+                &data(file),
+                "--curves",
+                csv.to_str().unwrap(),
+            ],
             &[],
         );
         got.push((name, file_hash(&csv)));
@@ -178,5 +189,12 @@ fn video_frames_png_frames_and_the_plot_are_pinned() {
         pixels.extend_from_slice(image::open(p).unwrap().to_rgb8().as_raw());
     }
     got.push(("png frames", fnv(&pixels)));
-    check(&got, &[("yuv stream", "5673778e3ad2de61"), ("plot", "af5efe2875fc5d4f"), ("png frames", "2440f4b1f7e20f08")]);
+    check(
+        &got,
+        &[
+            ("yuv stream", "5673778e3ad2de61"),
+            ("plot", "af5efe2875fc5d4f"),
+            ("png frames", "2440f4b1f7e20f08"),
+        ],
+    );
 }

@@ -2,9 +2,9 @@
 
 use glam::Vec3;
 use oris_face::face::Part;
-use oris_mesh::Material;
 use oris_face::rig::{ControlKind, RigSpec, DEFAULT_RIG};
 use oris_face::{pose::evaluate_direct, Face, Pose, PoseField, Rig};
+use oris_mesh::Material;
 use std::sync::OnceLock;
 
 fn setup() -> &'static (Face, Rig, PoseField) {

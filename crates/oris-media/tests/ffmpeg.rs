@@ -10,11 +10,7 @@ use oris_media::{
 };
 
 fn speech(name: &str) -> PathBuf {
-    let p = PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../data/speech/"
-    ))
-    .join(name);
+    let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/speech/")).join(name);
     assert!(p.is_file(), "missing test input {}", p.display());
     p
 }

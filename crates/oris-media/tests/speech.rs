@@ -5,11 +5,7 @@ use std::path::PathBuf;
 use oris_media::{read_audio, read_raw_pcm, RawFormat};
 
 fn speech(name: &str) -> PathBuf {
-    let p = PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../data/speech/"
-    ))
-    .join(name);
+    let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/speech/")).join(name);
     assert!(p.is_file(), "missing test input {}", p.display());
     p
 }

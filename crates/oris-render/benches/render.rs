@@ -15,8 +15,8 @@
 //! * `render_canonical_front`: the raw MediaPipe mesh from the repository's data/mediapipe.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use oris_mesh::TriMesh;
 use oris_face::{Face, Pose, PoseField, Rig};
+use oris_mesh::TriMesh;
 use oris_render::{
     render, render_frames_on, render_supersampled, Camera, RenderOptions, Renderer, View,
 };
@@ -78,7 +78,9 @@ fn prepared(c: &mut Criterion) {
 
 fn canonical(c: &mut Criterion) {
     let Some(face) = canonical_face() else {
-        eprintln!("render_canonical_front skipped: data/mediapipe/canonical_face_model.obj is missing");
+        eprintln!(
+            "render_canonical_front skipped: data/mediapipe/canonical_face_model.obj is missing"
+        );
         return;
     };
     let mut group = c.benchmark_group("render_canonical_front");

@@ -327,8 +327,8 @@ mod tests {
     fn canonical_face() -> TriMesh {
         let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
             .join("../../data/mediapipe/canonical_face_model.obj");
-        let text = std::fs::read_to_string(&path)
-            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let text =
+            std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         TriMesh::from_obj(&text, "canonical").unwrap()
     }
 

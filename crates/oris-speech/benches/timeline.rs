@@ -2,18 +2,19 @@
 //! Target: under one second for the default (coarticulated) mode.
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use oris_face::{Face, Rig};
 use oris_speech::phoneme::Inventory;
 use oris_speech::speech::Phone;
 use oris_speech::timeline::{animate, AnimationOptions, Coarticulation, EyeOptions, Library, Mode};
 use oris_speech::viseme::{BlendMode, BlendRules, Visemes};
 use oris_speech::{expression::Expressions, timeline::EmotionTrack};
-use oris_face::{Face, Rig};
 use std::hint::black_box;
 
 /// Ten minutes of phones cycling through the inventory with DECtalk's inherent durations,
 /// a short pause every eight phones.
 pub fn ten_minutes(inv: &Inventory) -> Vec<Phone> {
-    let codes: Vec<&oris_speech::phoneme::Phoneme> = inv.iter().filter(|p| !p.is_silence()).collect();
+    let codes: Vec<&oris_speech::phoneme::Phoneme> =
+        inv.iter().filter(|p| !p.is_silence()).collect();
     let (mut t, mut out, mut k) = (0.0, Vec::new(), 0usize);
     while t < 600.0 {
         let p = codes[(k * 7) % codes.len()];

@@ -15,7 +15,7 @@ pub mod timeline;
 pub mod viseme;
 
 // The face's control interface, the only part of oris-face this crate uses.
-pub(crate) use oris_face::{datafile, eye, pose, rig};
 pub use oris_face::eye::Lid;
 pub use oris_face::rig::ControlKind;
+pub(crate) use oris_face::{datafile, eye, pose, rig};
 pub use oris_face::{Pose, Rig};

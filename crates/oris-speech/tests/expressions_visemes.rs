@@ -1,11 +1,11 @@
 //! Emotions, action units, visemes and their blends, checked through measurements.
 
 use glam::Vec3;
-use oris_speech::expression::{mirror_pose, Expressions, Posture};
 use oris_face::measure::{measure, Measurements};
+use oris_face::{Face, Pose, PoseField, Rig};
+use oris_speech::expression::{mirror_pose, Expressions, Posture};
 use oris_speech::phoneme::Inventory;
 use oris_speech::viseme::{blend, BlendMode, BlendRules, Visemes};
-use oris_face::{Face, Pose, PoseField, Rig};
 use std::sync::OnceLock;
 
 struct World {

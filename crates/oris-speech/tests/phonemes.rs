@@ -541,6 +541,7 @@ fn user_files_replace_the_embedded_tables() {
         duration = { inherent_41 = 1, minimum_41 = 1, inherent_43 = 1, minimum_43 = 1 }\n\
         start = { jaw = 0, lip_open = 0, width = 0, protrusion = 0, tongue = \"rest\" }\n";
     let small = Inventory::parse(small, "small.toml").unwrap();
-    let e = Alphabets::parse(oris_speech::phoneme::DEFAULT_ALPHABETS, "a.toml", &small).unwrap_err();
+    let e =
+        Alphabets::parse(oris_speech::phoneme::DEFAULT_ALPHABETS, "a.toml", &small).unwrap_err();
     assert!(e.to_string().contains("unknown phoneme"), "{e}");
 }

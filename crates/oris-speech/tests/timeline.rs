@@ -1,14 +1,14 @@
 //! Transcriptions to poses over time: closures, vowel targets, determinism, frame counts.
 
-use oris_speech::expression::Expressions;
 use oris_face::measure::measure;
+use oris_face::{Face, PoseField, Rig};
+use oris_speech::expression::Expressions;
 use oris_speech::phoneme::{Alphabets, Inventory};
 use oris_speech::speech::{resolve_phones, Label, Phone};
 use oris_speech::timeline::{
     animate, animate_at, AnimationOptions, Coarticulation, EmotionTrack, EyeOptions, Library, Mode,
 };
 use oris_speech::viseme::{BlendMode, BlendRules, Visemes};
-use oris_face::{Face, PoseField, Rig};
 use std::path::PathBuf;
 use std::sync::OnceLock;
 

@@ -2,15 +2,52 @@
 //! time (face-relative), the phoneme labels along the time axis. SVG written by hand (a few
 //! elements), PNG drawn with the same layout and the renderer's bitmap font.
 
+use crate::character::Character;
+use crate::performance::Performance;
 use image::{Rgb, RgbImage};
+use oris_face::measure::measure;
 
+/// What the plot shows: the lips over time and the phones.
 pub struct LipTrack {
+    /// Frame times (seconds).
     pub times: Vec<f64>,
+    /// Inner-lip opening per frame (face-relative).
     pub opening: Vec<f32>,
+    /// Lip width per frame (face-relative).
     pub width: Vec<f32>,
     /// (start, end, label) of each phone.
     pub phones: Vec<(f64, f64, String)>,
+    /// Seconds.
     pub duration: f64,
+}
+
+impl LipTrack {
+    /// Measure the lips of every frame of a performance.
+    pub fn of(character: &Character, performance: &Performance) -> LipTrack {
+        let (face, rig, field) = (&character.face, &character.rig, &character.field);
+        let anim = &performance.animation;
+        let mut track = LipTrack {
+            times: anim.times.clone(),
+            opening: vec![],
+            width: vec![],
+            phones: vec![],
+            duration: performance.duration,
+        };
+        let mut buf = Vec::new();
+        for p in &anim.poses {
+            field.evaluate_into(rig, p, &mut buf);
+            let m = measure(face, rig, &buf);
+            track.opening.push(m.lip_opening);
+            track.width.push(m.lip_width);
+        }
+        track.phones = performance
+            .phones
+            .iter()
+            .filter(|p| p.code != "_")
+            .map(|p| (p.start, p.end, p.code.clone()))
+            .collect();
+        track
+    }
 }
 
 const W: f64 = 1200.0;
@@ -53,6 +90,7 @@ fn escape(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
+/// The plot as SVG text.
 pub fn svg(track: &LipTrack, title: &str) -> String {
     let ax = axes(track);
     let mut s = format!(
@@ -142,6 +180,7 @@ fn line(img: &mut RgbImage, (x0, y0): (f64, f64), (x1, y1): (f64, f64), c: [u8; 
     }
 }
 
+/// The plot as an image.
 pub fn png(track: &LipTrack, title: &str) -> RgbImage {
     let ax = axes(track);
     let mut img = RgbImage::from_pixel(W as u32, H as u32, Rgb([255, 255, 255]));

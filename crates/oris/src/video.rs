@@ -1,12 +1,18 @@
 //! Writing an animation's frames: to a video through ffmpeg (found at run time) with the
-//! speech audio muxed in, or, when ffmpeg is absent or a directory is asked for, to a PNG
-//! frame sequence with the audio beside it as WAV. Frames stream to the encoder.
+//! speech audio muxed in, or, when ffmpeg is absent or a folder is asked for, to a PNG
+//! frame sequence with the audio beside it as WAV.
+//!
+//! Contract: frame i is rendered on worker i mod n (each redrawing only what changed since
+//! its previous frame) while the calling thread streams frames to the encoder in order; the
+//! bytes do not depend on the scheduling or the number of workers. Workers hand the encoder
+//! BT.709 YUV 4:2:0 from a pool of buffers that catch up on the rectangles redrawn since
+//! they were last used. Nothing here prints; progress goes to a callback.
 
-use anyhow::Result;
-use oris_speech::timeline::Animation;
-use oris_face::{Face, PoseField, Rig};
+use crate::character::{Character, Framing};
+use crate::error::{Error, Result};
 use oris_media::{Audio, FrameSequence, PixelFormat, VideoEncoder, VideoSpec, Yuv420};
-use oris_render::{Camera, RenderOptions, Renderer};
+use oris_render::{Camera, RenderOptions, Renderer, View};
+use oris_speech::timeline::Animation;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -21,17 +27,23 @@ pub fn fps_rational(fps: f64) -> (u32, u32) {
     }
 }
 
-/// Where the time went (seconds).
-#[derive(Default, Debug)]
+/// Where the time went (seconds; deformation and rendering summed over the workers).
+#[derive(Clone, Copy, Default, Debug)]
 pub struct Split {
+    /// Evaluating poses into vertex positions.
     pub deform: f64,
+    /// Rendering (and converting to YUV).
     pub render: f64,
+    /// Waiting for the encoder or the PNG writer.
     pub encode: f64,
 }
 
 /// x264 settings.
+#[derive(Clone, Debug)]
 pub struct Quality {
+    /// x264 preset (ultrafast .. veryslow): faster presets make larger files.
     pub preset: String,
+    /// x264 quality, 0 (lossless) .. 51.
     pub crf: u8,
     /// `-x264-params` over the preset (empty for none).
     pub params: String,
@@ -47,44 +59,121 @@ impl Default for Quality {
     }
 }
 
-enum Sink {
+enum Encoder {
     Video(VideoEncoder),
     Frames(FrameSequence),
 }
 
-/// What a render of an animation needs besides the poses.
-pub struct Job<'a> {
-    pub face: &'a Face,
-    pub rig: &'a Rig,
-    pub field: &'a PoseField,
-    pub camera: &'a Camera,
-    pub ropts: &'a RenderOptions,
-    /// Decoded audio, written beside PNG frames.
-    pub audio: Option<&'a Audio>,
-    /// The audio file, muxed into a video.
-    pub audio_path: Option<&'a Path>,
-    pub quiet: bool,
+/// How a performance is drawn: picture size, view, framing, anti-aliasing, x264 settings.
+#[derive(Clone, Debug)]
+pub struct VideoSettings {
+    /// Pixels.
+    pub width: u32,
+    /// Pixels.
+    pub height: u32,
+    /// The camera's view.
+    pub view: View,
+    /// The whole face or the mouth.
+    pub framing: Framing,
+    /// Anti-aliasing samples per pixel along each axis (1..4).
+    pub supersample: u32,
+    /// x264 settings (videos only).
     pub quality: Quality,
 }
 
-pub fn write(out: &Path, anim: &Animation, job: &Job) -> Result<Split> {
-    let &Job {
-        face,
-        rig,
-        field,
-        camera,
-        ropts,
-        audio,
-        audio_path,
-        quiet,
-        ref quality,
-    } = job;
+impl Default for VideoSettings {
+    fn default() -> VideoSettings {
+        VideoSettings {
+            width: 1280,
+            height: 720,
+            view: View::Front,
+            framing: Framing::Face,
+            supersample: 2,
+            quality: Quality::default(),
+        }
+    }
+}
+
+/// What a video write did.
+#[derive(Clone, Debug)]
+pub struct VideoReport {
+    /// The file (or PNG folder) written.
+    pub output: PathBuf,
+    /// Frames written.
+    pub frames: usize,
+    /// Render workers used.
+    pub workers: usize,
+    /// Where the time went.
+    pub split: Split,
+    /// ffmpeg was asked for but missing: PNG frames and a WAV went to `output` instead.
+    pub ffmpeg_missing: bool,
+}
+
+/// The camera and render settings of a character's videos, made once and used for as many
+/// animations as needed (one per stimulus of the perceptual test, say).
+pub struct VideoJob<'a> {
+    character: &'a Character,
+    camera: Camera,
+    ropts: RenderOptions,
+    quality: Quality,
+}
+
+impl<'a> VideoJob<'a> {
+    /// Frame the character's face as the settings say.
+    pub fn new(character: &'a Character, settings: &VideoSettings) -> VideoJob<'a> {
+        let camera = character.camera(
+            settings.view,
+            settings.width as f32 / settings.height as f32,
+            settings.framing,
+        );
+        let ropts = RenderOptions {
+            supersample: settings.supersample.clamp(1, 4),
+            ..RenderOptions::new(settings.width, settings.height)
+        };
+        VideoJob {
+            character,
+            camera,
+            ropts,
+            quality: settings.quality.clone(),
+        }
+    }
+
+    /// Render `anim` to `out`: a video (.mp4, .mov, .mkv, .m4v) with `audio` muxed in, or a
+    /// folder of PNG frames with the audio beside them as WAV (also when ffmpeg is missing).
+    /// `progress` is called with the number of frames written so far.
+    pub fn write(
+        &self,
+        out: &Path,
+        anim: &Animation,
+        audio: Option<(&Audio, &Path)>,
+        progress: &mut dyn FnMut(usize),
+    ) -> Result<VideoReport> {
+        write(out, anim, self, audio, progress)
+    }
+}
+
+fn write(
+    out: &Path,
+    anim: &Animation,
+    job: &VideoJob,
+    audio: Option<(&Audio, &Path)>,
+    progress: &mut dyn FnMut(usize),
+) -> Result<VideoReport> {
+    let (face, rig, field) = (
+        &job.character.face,
+        &job.character.rig,
+        &job.character.field,
+    );
+    let (camera, ropts, quality) = (&job.camera, &job.ropts, &job.quality);
+    let audio_path = audio.map(|(_, p)| p);
+    let audio = audio.map(|(a, _)| a);
+    let mut ffmpeg_missing = false;
     let wants_video = out
         .extension()
         .and_then(|e| e.to_str())
         .is_some_and(|e| VIDEO_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()));
     let (w, h) = (ropts.width, ropts.height);
-    let mut sink = if wants_video {
+    let mut encoder = if wants_video {
         let (num, den) = fps_rational(anim.fps);
         let mut spec = VideoSpec::new(w, h, num, den);
         spec.preset = quality.preset.clone();
@@ -95,36 +184,19 @@ pub fn write(out: &Path, anim: &Animation, job: &Job) -> Result<Split> {
             spec = spec.with_audio(a);
         }
         match VideoEncoder::start(spec, out) {
-            Ok(enc) => Sink::Video(enc),
+            Ok(enc) => Encoder::Video(enc),
             Err(oris_media::MediaError::FfmpegMissing { .. }) => {
-                let dir = frames_dir(out);
-                eprintln!(
-                    "oris: ffmpeg was not found, so no video: writing PNG frames and the audio as WAV to {} instead.\n      Install ffmpeg (e.g. `apt-get install ffmpeg`) or set ORIS_FFMPEG to make {}.",
-                    dir.display(),
-                    out.display()
-                );
-                Sink::Frames(FrameSequence::create(&dir, w, h)?)
+                ffmpeg_missing = true;
+                Encoder::Frames(FrameSequence::create(&frames_dir(out), w, h)?)
             }
-            // a setting the user gave (size, crf, preset, x264 options) is refused: exit 2
-            Err(oris_media::MediaError::Invalid(m)) => return Err(crate::input_error(m)),
+            // a setting the user gave (size, crf, preset, x264 options) is refused
+            Err(oris_media::MediaError::Invalid(m)) => return Err(Error::Input(m)),
             Err(e) => return Err(e.into()),
         }
     } else {
-        Sink::Frames(FrameSequence::create(out, w, h)?)
+        Encoder::Frames(FrameSequence::create(out, w, h)?)
     };
-    let bar = (!quiet && anim.poses.len() as f64 > anim.fps).then(|| {
-        let b = indicatif::ProgressBar::new(anim.poses.len() as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{msg} [{bar:40}] {pos}/{len} frames, {eta} left",
-            )
-            .unwrap()
-            .progress_chars("=> "),
-        );
-        b.set_message("rendering");
-        b
-    });
-    let to_yuv = matches!(sink, Sink::Video(_));
+    let to_yuv = matches!(encoder, Encoder::Video(_));
     let mut split = Split::default();
     // Frames are rendered by one worker per core (frame i by worker i % n) while this thread
     // hands them to the encoder in order; each frame depends only on its pose, so the output
@@ -187,9 +259,9 @@ pub fn write(out: &Path, anim: &Animation, job: &Job) -> Result<Split> {
             split.deform += d;
             split.render += r;
             let t = Instant::now();
-            let pushed = match &mut sink {
-                Sink::Video(e) => e.push_frame(frame.bytes()),
-                Sink::Frames(f) => f.push_frame(frame.bytes()),
+            let pushed = match &mut encoder {
+                Encoder::Video(e) => e.push_frame(frame.bytes()),
+                Encoder::Frames(f) => f.push_frame(frame.bytes()),
             };
             split.encode += t.elapsed().as_secs_f64();
             if let Err(e) = pushed {
@@ -197,37 +269,28 @@ pub fn write(out: &Path, anim: &Animation, job: &Job) -> Result<Split> {
                 break;
             }
             let _ = recycle[i % workers].send(frame); // the worker may have finished
-            if let Some(b) = &bar {
-                b.inc(1);
-            }
+            progress(i + 1);
         }
         drop(receivers);
     });
     result?;
     let t = Instant::now();
-    let done = match sink {
-        Sink::Video(e) => e.finish()?.output,
-        Sink::Frames(f) => {
+    let done = match encoder {
+        Encoder::Video(e) => e.finish()?.output,
+        Encoder::Frames(f) => {
             let dir = f.dir().to_path_buf();
             f.finish(audio)?;
             dir
         }
     };
     split.encode += t.elapsed().as_secs_f64();
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
-    if !quiet {
-        eprintln!(
-            "oris: wrote {} ({} frames; deform {:.2} s and render {:.2} s summed over {workers} threads, encoding waited {:.2} s)",
-            done.display(),
-            anim.poses.len(),
-            split.deform,
-            split.render,
-            split.encode
-        );
-    }
-    Ok(split)
+    Ok(VideoReport {
+        output: done,
+        frames,
+        workers,
+        split,
+        ffmpeg_missing,
+    })
 }
 
 /// A frame on its way to the sink: RGB for PNG frames, YUV 4:2:0 for the encoder (with

@@ -1,9 +1,11 @@
-//! Muscle curves per frame as CSV and JSON (deterministic text, written atomically).
+//! Muscle curves per frame as CSV and JSON: every control of the rig by name, one row (or
+//! object) per frame, six decimals. Deterministic text.
 
-use oris_speech::timeline::Animation;
 use oris_face::Rig;
+use oris_speech::timeline::Animation;
 use std::fmt::Write as _;
 
+/// CSV: `time` then one column per control.
 pub fn csv(rig: &Rig, a: &Animation) -> String {
     let mut s = String::from("time");
     for c in &rig.controls {
@@ -21,6 +23,7 @@ pub fn csv(rig: &Rig, a: &Animation) -> String {
     s
 }
 
+/// JSON: `fps`, `controls` (names) and `frames` of `time` and `values`.
 pub fn json(rig: &Rig, a: &Animation) -> String {
     let names: Vec<String> = rig
         .controls
@@ -43,22 +46,4 @@ pub fn json(rig: &Rig, a: &Animation) -> String {
     }
     s.push_str("  ]\n}\n");
     s
-}
-
-/// Write text to `path` through a temporary file in the same directory, then rename.
-pub fn write_atomic(path: &std::path::Path, text: &str) -> anyhow::Result<()> {
-    use anyhow::Context;
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(std::path::Path::new("."));
-    let mut tmp = oris_media::output_temp_builder()
-        .tempfile_in(dir)
-        .with_context(|| format!("{}: cannot write", path.display()))?;
-    std::io::Write::write_all(&mut tmp, text.as_bytes())
-        .with_context(|| format!("{}: cannot write", path.display()))?;
-    tmp.persist(path)
-        .map_err(|e| e.error)
-        .with_context(|| format!("{}: cannot write", path.display()))?;
-    Ok(())
 }

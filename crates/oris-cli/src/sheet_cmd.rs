@@ -1,0 +1,48 @@
+//! `oris sheet`: labelled contact sheets (see `oris::sheet`).
+
+use crate::character_args::{parse_view, FaceArgs, LibraryArgs};
+use anyhow::Result;
+use clap::Args;
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct SheetArgs {
+    /// muscles, controls, emotions, visemes, or blend (then EMOTION VISEME).
+    pub what: String,
+    /// For `blend`: the emotion and the viseme.
+    pub args: Vec<String>,
+    #[arg(long, default_value = "front")]
+    pub view: String,
+    /// Tile size in pixels (square).
+    #[arg(long, default_value_t = 320)]
+    pub tile: u32,
+    /// face or mouth (a close-up of the lips).
+    #[arg(long, default_value = "face")]
+    pub frame: String,
+    /// Tiles per row.
+    #[arg(long, default_value_t = 6)]
+    pub columns: u32,
+    #[arg(short, long, default_value = "sheet.png")]
+    pub output: PathBuf,
+    #[command(flatten)]
+    pub library: LibraryArgs,
+    #[command(flatten)]
+    pub face: FaceArgs,
+}
+
+pub fn run(a: SheetArgs) -> Result<()> {
+    let view = parse_view(&a.view)?;
+    let framing: oris::Framing = a.frame.parse()?;
+    if !(64..=2048).contains(&a.tile) || !(1..=20).contains(&a.columns) {
+        return Err(crate::input_error(
+            "--tile must be 64..2048 and --columns 1..20",
+        ));
+    }
+    let character = crate::character_args::load(&a.face, &a.library)?;
+    let (title, poses) = oris::sheet::poses(&character, &a.what, &a.args)?;
+    let sheet =
+        oris::sheet::render_sheet(&character, &poses, &title, view, framing, a.tile, a.columns)?;
+    oris::write_png(&sheet, &a.output)?;
+    println!("{}", a.output.display());
+    Ok(())
+}

@@ -1,0 +1,69 @@
+//! The one error type of the library pipeline: the user's input is wrong, or an output
+//! could not be made. Front ends map the first to "bad input" (the CLI's exit code 2) and
+//! the second to "failed while working" (exit code 1).
+
+use std::path::PathBuf;
+
+/// What went wrong in a pipeline call.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The input is wrong: a file (named, with line and reason where there is one), an
+    /// option or a setting. Nothing was written.
+    #[error("{0}")]
+    Input(String),
+    /// An output file or folder could not be written.
+    #[error("{path}: cannot write: {source}")]
+    Write {
+        /// The output concerned.
+        path: PathBuf,
+        /// What the system said.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Decoding, encoding or writing media failed while working (ffmpeg stopped, a frame
+    /// could not be written, ...).
+    #[error(transparent)]
+    Media(#[from] oris_media::MediaError),
+    /// A PNG could not be encoded or written.
+    #[error(transparent)]
+    Png(#[from] oris_render::WritePngError),
+}
+
+impl Error {
+    /// An input error with this message.
+    pub fn input(message: impl Into<String>) -> Error {
+        Error::Input(message.into())
+    }
+
+    /// True when the error is the user's input rather than the work.
+    pub fn is_input(&self) -> bool {
+        matches!(self, Error::Input(_))
+    }
+}
+
+/// Results of the pipeline.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Write bytes to `path` through a temporary file in the same folder, then rename: a reader
+/// sees the old file or the whole new one, never a part.
+pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
+    let fail = |source| Error::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    let mut tmp = oris_media::output_temp_builder()
+        .tempfile_in(dir)
+        .map_err(fail)?;
+    std::io::Write::write_all(&mut tmp, bytes).map_err(fail)?;
+    tmp.persist(path).map_err(|e| fail(e.error))?;
+    Ok(())
+}
+
+/// Write a PNG atomically, naming the path on failure.
+pub fn write_png(img: &image::RgbImage, path: &std::path::Path) -> Result<()> {
+    Ok(oris_render::write_png_atomic(img, path)?)
+}

@@ -1,0 +1,352 @@
+//! The perceptual evaluation of Edge & Maddock section 3.
+//!
+//! - `stimuli`: the silence-viseme-silence utterance of each Table 2 class (coarticulated,
+//!   neutral), as videos (or PNG frames without ffmpeg) in a seeded random order, with the
+//!   answer key and a response sheet to fill in with test subjects;
+//! - `score`: the confusion matrix (percent, rows = shown class) from the key and filled-in
+//!   responses, as CSV and as an SVG like the paper's figure 3 (circle area = share, a cross
+//!   on the correct cell);
+//! - `model`: the same matrix from a model observer instead of people: the measured mouth
+//!   (lip opening, width, protrusion, visible teeth, tongue tip) at each stimulus' centre,
+//!   observed with Gaussian noise and classified to the nearest class; a repeatable check of
+//!   how distinct the classes are.
+
+use crate::character::Character;
+use crate::error::{write_atomic, Error, Result};
+use crate::measure::measure_pose;
+use crate::video::{VideoJob, VideoSettings};
+use oris_speech::speech::Phone;
+use oris_speech::timeline::{animate, animate_at, AnimationOptions, EyeOptions, Mode};
+use oris_speech::viseme::BlendMode;
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The classes of the paper's Table 2 (embedded): phonemes, an example word, the stimulus.
+pub const TABLE2: &str = include_str!("../assets/evaluation/table2.toml");
+
+#[derive(Deserialize)]
+struct Class {
+    phonemes: Vec<String>,
+    example: String,
+    stimulus: String,
+}
+
+#[derive(Deserialize)]
+struct Table2 {
+    class: BTreeMap<String, Class>,
+}
+
+fn table2() -> Table2 {
+    toml::from_str(TABLE2).expect("embedded Table 2")
+}
+
+/// Neutral, eyes still, coarticulated: the test's animation options.
+fn test_options(duration: f64, seed: u64) -> AnimationOptions {
+    let eyes = EyeOptions {
+        blinks: false,
+        saccades: false,
+        ..EyeOptions::default()
+    };
+    AnimationOptions {
+        fps: 30.0,
+        duration,
+        mode: Mode::Coarticulated,
+        blend: BlendMode::SpeechAware,
+        eyes,
+        seed,
+    }
+}
+
+/// Silence, the phoneme for 300 ms, silence.
+fn utterance(code: &str) -> (Vec<Phone>, f64) {
+    let p = |s: f64, e: f64, c: &str| Phone {
+        start: s,
+        end: e,
+        code: c.into(),
+    };
+    (
+        vec![p(0.0, 0.5, "_"), p(0.5, 0.8, code), p(0.8, 1.3, "_")],
+        1.3,
+    )
+}
+
+/// What [`stimuli`] wrote.
+pub struct Stimuli {
+    /// The folder.
+    pub folder: PathBuf,
+    /// Stimuli written (classes times repeats).
+    pub count: usize,
+    /// Each class as people are asked to answer it: "a) /p,b,m/ as in 'pat'".
+    pub classes: Vec<String>,
+}
+
+/// Render the test utterances (`stimulus_NN.mp4`, a seeded random order, `repeats` of each
+/// class), the answer key (`key.csv`) and a response sheet (`responses.csv`) into `folder`.
+pub fn stimuli(
+    character: &Character,
+    folder: &Path,
+    seed: u64,
+    repeats: usize,
+    settings: &VideoSettings,
+) -> Result<Stimuli> {
+    let (rig, tl) = (&character.rig, character.timeline_library());
+    let t2 = table2();
+    let mut order: Vec<String> = t2
+        .class
+        .keys()
+        .flat_map(|k| std::iter::repeat_n(k.clone(), repeats.max(1)))
+        .collect();
+    let mut rng = oris_speech::timeline::rng::Rng::new(seed);
+    for i in (1..order.len()).rev() {
+        let j = (rng.uniform() * (i + 1) as f64) as usize;
+        order.swap(i, j.min(i));
+    }
+    std::fs::create_dir_all(folder)
+        .map_err(|e| Error::input(format!("{}: cannot create: {e}", folder.display())))?;
+    let mut key = String::from("stimulus,class,phoneme,example\n");
+    let job = VideoJob::new(character, settings);
+    for (n, class) in order.iter().enumerate() {
+        let c = &t2.class[class];
+        let (phones, d) = utterance(&c.stimulus);
+        let opts = test_options(d, seed);
+        let anim = animate(rig, &tl, &phones, &[], &opts).map_err(Error::Input)?;
+        let name = format!("stimulus_{:02}.mp4", n + 1);
+        job.write(&folder.join(&name), &anim, None, &mut |_| {})?;
+        key += &format!("{name},{class},{},{}\n", c.stimulus, c.example);
+    }
+    write_atomic(&folder.join("key.csv"), key.as_bytes())?;
+    let mut sheet = String::from("subject,stimulus,answer\n");
+    for n in 0..order.len() {
+        sheet += &format!("S1,stimulus_{:02}.mp4,\n", n + 1);
+    }
+    write_atomic(&folder.join("responses.csv"), sheet.as_bytes())?;
+    let classes: Vec<String> = t2
+        .class
+        .iter()
+        .map(|(k, c)| format!("{k}) /{}/ as in '{}'", c.phonemes.join(","), c.example))
+        .collect();
+    Ok(Stimuli {
+        folder: folder.to_path_buf(),
+        count: order.len(),
+        classes,
+    })
+}
+
+use crate::character::read;
+
+/// The confusion matrix of people's answers: `key` (stimulus,class) and `responses`
+/// (subject,stimulus,answer; unanswered rows are skipped).
+pub fn score(key: &Path, responses: &Path) -> Result<Confusion> {
+    let t2 = table2();
+    let classes: Vec<String> = t2.class.keys().cloned().collect();
+    let mut truth: BTreeMap<String, String> = BTreeMap::new();
+    for (i, line) in read(key)?.lines().enumerate().skip(1) {
+        let f: Vec<&str> = line.split(',').map(str::trim).collect();
+        if f.len() < 2 || !classes.iter().any(|c| c == f[1]) {
+            return Err(Error::input(format!(
+                "{}:{}: expected stimulus,class with a class a..h",
+                key.display(),
+                i + 1
+            )));
+        }
+        truth.insert(f[0].to_string(), f[1].to_string());
+    }
+    let mut counts = vec![vec![0usize; classes.len()]; classes.len()];
+    for (i, line) in read(responses)?.lines().enumerate().skip(1) {
+        let f: Vec<&str> = line.split(',').map(str::trim).collect();
+        if f.len() < 3 || f[2].is_empty() {
+            continue; // not answered
+        }
+        let shown = truth.get(f[1]).ok_or_else(|| {
+            Error::input(format!(
+                "{}:{}: stimulus '{}' is not in the key",
+                responses.display(),
+                i + 1,
+                f[1]
+            ))
+        })?;
+        let answer = f[2].trim_end_matches(')').to_ascii_lowercase();
+        let col = classes.iter().position(|c| *c == answer).ok_or_else(|| {
+            Error::input(format!(
+                "{}:{}: answer '{}' is not a class a..h",
+                responses.display(),
+                i + 1,
+                f[2]
+            ))
+        })?;
+        let row = classes.iter().position(|c| c == shown).unwrap();
+        counts[row][col] += 1;
+    }
+    Ok(Confusion {
+        classes,
+        counts,
+        what: "perceptual test".into(),
+    })
+}
+
+/// The confusion matrix of a model observer: the measured mouth (lip opening, width,
+/// protrusion, visible teeth, tongue tip) at the centre of each class member's utterance,
+/// observed `trials` times per class with Gaussian noise (`noise` standard deviations of
+/// each feature across the members) and classified to the nearest member.
+pub fn model_observer(
+    character: &Character,
+    noise: f64,
+    trials: usize,
+    seed: u64,
+) -> Result<Confusion> {
+    if !(noise.is_finite() && noise >= 0.0) || trials == 0 {
+        return Err(Error::input("--noise must be >= 0 and --trials at least 1"));
+    }
+    let (rig, tl) = (&character.rig, character.timeline_library());
+    let t2 = table2();
+    let classes: Vec<String> = t2.class.keys().cloned().collect();
+    // features of every class member at the centre of its utterance
+    let mut members: Vec<(usize, Vec<f64>)> = Vec::new();
+    for (ci, c) in t2.class.values().enumerate() {
+        for code in &c.phonemes {
+            let (phones, d) = utterance(code);
+            let opts = test_options(d, seed);
+            let pose = animate_at(rig, &tl, &phones, &[], &opts, vec![0.65])
+                .map_err(Error::Input)?
+                .poses
+                .remove(0);
+            let r = measure_pose(character, &pose);
+            let m = r.m;
+            members.push((
+                ci,
+                vec![
+                    m.lip_opening as f64,
+                    m.lip_width as f64,
+                    m.protrusion as f64,
+                    r.upper_teeth as f64,
+                    r.lower_teeth as f64,
+                    m.tongue_tip.y as f64,
+                    m.tongue_tip.z as f64,
+                ],
+            ));
+        }
+    }
+    let dims = members[0].1.len();
+    let sd: Vec<f64> = (0..dims)
+        .map(|k| {
+            let mean = members.iter().map(|m| m.1[k]).sum::<f64>() / members.len() as f64;
+            (members.iter().map(|m| (m.1[k] - mean).powi(2)).sum::<f64>() / members.len() as f64)
+                .sqrt()
+                .max(1e-9)
+        })
+        .collect();
+    let norm: Vec<(usize, Vec<f64>)> = members
+        .iter()
+        .map(|(c, f)| (*c, f.iter().zip(&sd).map(|(v, s)| v / s).collect()))
+        .collect();
+    let mut rng = oris_speech::timeline::rng::Rng::new(seed);
+    let mut counts = vec![vec![0usize; classes.len()]; classes.len()];
+    for (ci, _) in classes.iter().enumerate() {
+        let own: Vec<&Vec<f64>> = norm.iter().filter(|m| m.0 == ci).map(|m| &m.1).collect();
+        for t in 0..trials {
+            let shown = own[t % own.len()];
+            let seen: Vec<f64> = shown.iter().map(|v| v + noise * rng.normal()).collect();
+            let best = norm
+                .iter()
+                .min_by(|a, b| {
+                    let d = |m: &Vec<f64>| {
+                        m.iter()
+                            .zip(&seen)
+                            .map(|(x, y)| (x - y).powi(2))
+                            .sum::<f64>()
+                    };
+                    d(&a.1).total_cmp(&d(&b.1))
+                })
+                .unwrap();
+            counts[ci][best.0] += 1;
+        }
+    }
+    Ok(Confusion {
+        classes,
+        counts,
+        what: format!("model observer, noise {noise} sd"),
+    })
+}
+
+/// A confusion matrix: rows the class shown, columns the class answered.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Confusion {
+    /// Class letters (a..h).
+    pub classes: Vec<String>,
+    /// Answers per (shown, answered) pair.
+    pub counts: Vec<Vec<usize>>,
+    /// Whose answers (for the plot's title).
+    pub what: String,
+}
+
+impl Confusion {
+    /// Row percentages.
+    pub fn percent(&self) -> Vec<Vec<f64>> {
+        self.counts
+            .iter()
+            .map(|row| {
+                let n = row.iter().sum::<usize>().max(1) as f64;
+                row.iter().map(|&c| 100.0 * c as f64 / n).collect()
+            })
+            .collect()
+    }
+
+    /// The matrix as CSV (percent, one decimal) and as an SVG like the paper's figure 3
+    /// (circle area = share, a cross on the correct cell).
+    pub fn csv_and_svg(&self) -> (String, String) {
+        let (classes, what) = (&self.classes, &self.what);
+        let pct = self.percent();
+        let mut csv = format!("shown\\answered,{}\n", classes.join(","));
+        for (c, row) in classes.iter().zip(&pct) {
+            csv += &format!(
+                "{c},{}\n",
+                row.iter()
+                    .map(|v| format!("{v:.1}"))
+                    .collect::<Vec<_>>()
+                    .join(",")
+            );
+        }
+        let cell = 56.0;
+        let size = cell * (classes.len() as f64 + 1.5);
+        let mut svg = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{size}\" height=\"{}\" font-family=\"sans-serif\" font-size=\"14\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"8\" y=\"18\">Confusion matrix ({what}): rows shown, columns answered; circle area = share</text>\n", size + 20.0);
+        for (i, c) in classes.iter().enumerate() {
+            let x = cell * (i as f64 + 1.5);
+            svg += &format!("<text x=\"{x:.0}\" y=\"{:.0}\" text-anchor=\"middle\">{c}</text>\n<text x=\"{:.0}\" y=\"{:.0}\" text-anchor=\"middle\">{c}</text>\n", cell * 0.9, cell * 0.6, x + 5.0);
+        }
+        for (r, row) in pct.iter().enumerate() {
+            for (c, v) in row.iter().enumerate() {
+                let (x, y) = (cell * (c as f64 + 1.5), cell * (r as f64 + 1.5));
+                let radius = (v / 100.0).sqrt() * cell * 0.45;
+                if *v > 0.0 {
+                    svg += &format!("<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{radius:.1}\" fill=\"#8aa9d6\" stroke=\"#2c5aa0\"/>\n");
+                }
+                if r == c {
+                    svg += &format!("<path d=\"M{:.1},{:.1}l10,10m0,-10l-10,10\" stroke=\"black\" stroke-width=\"2\"/>\n", x - 5.0, y - 5.0);
+                }
+            }
+        }
+        svg += "</svg>\n";
+        (csv, svg)
+    }
+
+    /// Write STEM.csv and STEM.svg.
+    pub fn write(&self, stem: &Path) -> Result<()> {
+        let (csv, svg) = self.csv_and_svg();
+        let stem = stem.display().to_string();
+        write_atomic(&PathBuf::from(format!("{stem}.csv")), csv.as_bytes())?;
+        write_atomic(&PathBuf::from(format!("{stem}.svg")), svg.as_bytes())
+    }
+
+    /// The share recognised per class: "a 100%, b 95%, ...".
+    pub fn recognised(&self) -> String {
+        let (classes, pct) = (&self.classes, self.percent());
+        let correct: Vec<String> = classes
+            .iter()
+            .zip(&pct)
+            .enumerate()
+            .map(|(i, (c, row))| format!("{c} {:.0}%", row[i]))
+            .collect();
+        correct.join(", ")
+    }
+}

@@ -1,0 +1,91 @@
+//! A performance: the character's poses per frame for one piece of speech, with emotion
+//! tracks and the eyes' blinks and saccades.
+//!
+//! Contract: same character, speech, tracks and options (seed included), same poses, byte
+//! for byte. A performance knows its speech's phones and name but not where they came from;
+//! sinks read it and nothing else of the speech.
+
+use crate::character::Character;
+use crate::error::{Error, Result};
+use crate::source::Speech;
+use oris_speech::speech::Phone;
+use oris_speech::timeline::{animate, Animation, AnimationOptions, EmotionTrack, EyeOptions, Mode};
+use oris_speech::viseme::BlendMode;
+
+/// How a performance is made from speech.
+#[derive(Clone, Copy, Debug)]
+pub struct PerformanceOptions {
+    /// Frames per second.
+    pub fps: f64,
+    /// Coarticulation: linear (the paper's), coarticulated (dominance) or dynamic.
+    pub mode: Mode,
+    /// How emotion and viseme combine: speech-aware (default) or weighted (the paper's).
+    pub blend: BlendMode,
+    /// Blinks and saccades.
+    pub eyes: EyeOptions,
+    /// Seed of the blinks and saccades.
+    pub seed: u64,
+}
+
+impl Default for PerformanceOptions {
+    fn default() -> PerformanceOptions {
+        PerformanceOptions {
+            fps: 30.0,
+            mode: Mode::Coarticulated,
+            blend: BlendMode::SpeechAware,
+            eyes: EyeOptions::default(),
+            seed: 1,
+        }
+    }
+}
+
+/// Poses per frame, with the phones they were made from.
+#[derive(Clone, Debug)]
+pub struct Performance {
+    /// Frame times and one pose per frame.
+    pub animation: Animation,
+    /// The speech's phones (inventory codes; "_" is silence).
+    pub phones: Vec<Phone>,
+    /// Seconds.
+    pub duration: f64,
+    /// The speech's name, for titles and messages.
+    pub name: String,
+}
+
+impl Performance {
+    /// The character performs the speech with these emotion tracks.
+    pub fn new(
+        character: &Character,
+        speech: &Speech,
+        tracks: &[EmotionTrack],
+        options: &PerformanceOptions,
+    ) -> Result<Performance> {
+        let opts = AnimationOptions {
+            fps: options.fps,
+            duration: speech.duration,
+            mode: options.mode,
+            blend: options.blend,
+            eyes: options.eyes,
+            seed: options.seed,
+        };
+        let animation = animate(
+            &character.rig,
+            &character.timeline_library(),
+            &speech.phones,
+            tracks,
+            &opts,
+        )
+        .map_err(Error::Input)?;
+        Ok(Performance {
+            animation,
+            phones: speech.phones.clone(),
+            duration: speech.duration,
+            name: speech.name.clone(),
+        })
+    }
+
+    /// Frames.
+    pub fn frames(&self) -> usize {
+        self.animation.poses.len()
+    }
+}

@@ -1,0 +1,200 @@
+//! Sinks: where a performance goes. Each sink writes one output from the character and the
+//! performance; it knows nothing of where the speech came from.
+//!
+//! Contract: [`Sink::check`] looks at everything a sink can refuse (a file extension, a
+//! setting) without writing, so a front end checks every sink before any work; then
+//! [`Sink::write`] writes the whole output atomically (a temporary file renamed into place)
+//! or fails naming the path. The sinks here: muscle [`Curves`] (CSV, JSON), the [`LipPlot`]
+//! (SVG, PNG) and [`Video`] (MP4 and other containers through ffmpeg, or PNG frames).
+//! Others (glTF, engine curves) implement the same trait.
+
+use crate::character::Character;
+use crate::curves;
+use crate::error::{write_atomic, write_png, Error, Result};
+use crate::performance::Performance;
+use crate::plot::{self, LipTrack};
+use crate::video::{VideoJob, VideoReport, VideoSettings};
+use std::path::{Path, PathBuf};
+
+/// An output of a performance.
+pub trait Sink {
+    /// The file (or folder) it writes.
+    fn path(&self) -> &Path;
+
+    /// Refuse what cannot be written, before any work. The default accepts everything.
+    fn check(&self) -> Result<()> {
+        Ok(())
+    }
+
+    /// Write the output.
+    fn write(&mut self, character: &Character, performance: &Performance) -> Result<()>;
+}
+
+fn extension(path: &Path) -> Option<String> {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase())
+}
+
+/// The format of a curves file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CurveFormat {
+    /// `time` and one column per control.
+    Csv,
+    /// `fps`, `controls`, `frames`.
+    Json,
+}
+
+/// Every control's value per frame.
+#[derive(Clone, Debug)]
+pub struct Curves {
+    path: PathBuf,
+    format: Option<CurveFormat>,
+}
+
+impl Curves {
+    /// Curves to `path`, the format from its extension (.csv or .json).
+    pub fn new(path: impl Into<PathBuf>) -> Curves {
+        let path = path.into();
+        let format = match extension(&path).as_deref() {
+            Some("csv") => Some(CurveFormat::Csv),
+            Some("json") => Some(CurveFormat::Json),
+            _ => None,
+        };
+        Curves { path, format }
+    }
+
+    /// The curves as text.
+    pub fn text(format: CurveFormat, character: &Character, performance: &Performance) -> String {
+        match format {
+            CurveFormat::Csv => curves::csv(&character.rig, &performance.animation),
+            CurveFormat::Json => curves::json(&character.rig, &performance.animation),
+        }
+    }
+}
+
+impl Sink for Curves {
+    fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn check(&self) -> Result<()> {
+        match self.format {
+            Some(_) => Ok(()),
+            None => Err(Error::input(format!(
+                "{}: --curves must end in .csv or .json",
+                self.path.display()
+            ))),
+        }
+    }
+
+    fn write(&mut self, character: &Character, performance: &Performance) -> Result<()> {
+        self.check()?;
+        let format = self.format.expect("checked");
+        write_atomic(
+            &self.path,
+            Curves::text(format, character, performance).as_bytes(),
+        )
+    }
+}
+
+/// The lip trajectory over time with the phones (the paper's figure 8), SVG or PNG.
+#[derive(Clone, Debug)]
+pub struct LipPlot {
+    path: PathBuf,
+}
+
+impl LipPlot {
+    /// A plot to `path` (.svg or .png).
+    pub fn new(path: impl Into<PathBuf>) -> LipPlot {
+        LipPlot { path: path.into() }
+    }
+}
+
+impl Sink for LipPlot {
+    fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn check(&self) -> Result<()> {
+        match extension(&self.path).as_deref() {
+            Some("svg" | "png") => Ok(()),
+            _ => Err(Error::input(format!(
+                "{}: --plot must end in .svg or .png",
+                self.path.display()
+            ))),
+        }
+    }
+
+    fn write(&mut self, character: &Character, performance: &Performance) -> Result<()> {
+        self.check()?;
+        let track = LipTrack::of(character, performance);
+        let name = &performance.name;
+        let short = Path::new(name)
+            .file_name()
+            .and_then(|f| f.to_str())
+            .unwrap_or(name);
+        let title = format!("oris: lip trajectory of {short}");
+        if extension(&self.path).as_deref() == Some("svg") {
+            write_atomic(&self.path, plot::svg(&track, &title).as_bytes())
+        } else {
+            write_png(&plot::png(&track, &title), &self.path)
+        }
+    }
+}
+
+/// The rendered performance: a video with the speech's audio (.mp4, .mov, .mkv, .m4v), or
+/// PNG frames in a folder with the audio beside them as WAV (also when ffmpeg is missing).
+pub struct Video<'a> {
+    path: PathBuf,
+    settings: VideoSettings,
+    audio: Option<(&'a oris_media::Audio, &'a Path)>,
+    progress: Box<dyn FnMut(usize) + 'a>,
+    report: Option<VideoReport>,
+}
+
+impl<'a> Video<'a> {
+    /// A video of the performance to `path`, drawn as the settings say, with this audio.
+    pub fn new(
+        path: impl Into<PathBuf>,
+        settings: VideoSettings,
+        audio: Option<(&'a oris_media::Audio, &'a Path)>,
+    ) -> Video<'a> {
+        Video {
+            path: path.into(),
+            settings,
+            audio,
+            progress: Box::new(|_| {}),
+            report: None,
+        }
+    }
+
+    /// Call `f` with the number of frames written so far, as they are written.
+    pub fn on_progress(mut self, f: impl FnMut(usize) + 'a) -> Video<'a> {
+        self.progress = Box::new(f);
+        self
+    }
+
+    /// What the last write did.
+    pub fn report(&self) -> Option<&VideoReport> {
+        self.report.as_ref()
+    }
+}
+
+impl Sink for Video<'_> {
+    fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn write(&mut self, character: &Character, performance: &Performance) -> Result<()> {
+        let job = VideoJob::new(character, &self.settings);
+        let report = job.write(
+            &self.path,
+            &performance.animation,
+            self.audio,
+            &mut self.progress,
+        )?;
+        self.report = Some(report);
+        Ok(())
+    }
+}
