@@ -8,6 +8,7 @@
 //! [`measure`] reads back as face-relative features. This crate knows no phonemes, images,
 //! files on disk or the command line.
 
+pub mod curve;
 pub mod datafile;
 pub mod description;
 pub mod eye;

@@ -160,8 +160,7 @@ pub fn cavity(
 }
 
 fn smooth01(t: f32) -> f32 {
-    let t = t.clamp(0.0, 1.0);
-    t * t * (3.0 - 2.0 * t)
+    crate::curve::smoothstep(t.clamp(0.0, 1.0))
 }
 
 /// The dental arch: a parabola in the horizontal plane, front at `front_z` on the midline.

@@ -44,10 +44,4 @@ impl LipSide {
     }
 }
 
-pub(crate) fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
-    if e0 == e1 {
-        return if x < e0 { 0.0 } else { 1.0 };
-    }
-    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
-    t * t * (3.0 - 2.0 * t)
-}
+pub(crate) use crate::curve::smoothstep_between as smoothstep;
