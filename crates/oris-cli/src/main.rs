@@ -59,8 +59,8 @@ impl std::fmt::Display for InputError {
 
 impl std::error::Error for InputError {}
 
-pub fn input_error(msg: impl Into<String>) -> anyhow::Error {
-    anyhow::Error::new(InputError(msg.into()))
+pub fn input_error(msg: impl std::fmt::Display) -> anyhow::Error {
+    anyhow::Error::new(InputError(msg.to_string()))
 }
 
 /// The progress bar of renders longer than a second.

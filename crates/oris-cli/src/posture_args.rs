@@ -83,7 +83,7 @@ impl PostureArgs {
                 let vis = lib.visemes.get(&code).ok_or_else(|| {
                     input_error(format!("unknown viseme '{code}' (see `oris visemes`)"))
                 })?;
-                let keep = vis.keep.as_ref().and_then(|k| lib.rules.keep.get(k));
+                let keep = lib.keep.of(vis.keep.as_deref());
                 blend(rig, &emotion, we, &vis.at(t), wv, keep, mode)
             }
             None => emotion.scaled(we).to_pose(rig),

@@ -41,15 +41,13 @@ pub fn ten_minutes(inv: &Inventory) -> Vec<Phone> {
 fn bench(c: &mut Criterion) {
     let face = Face::canonical();
     let rig = Rig::default_for(&face);
-    let (visemes, rules, co) = (
-        Visemes::embedded(),
-        BlendRules::embedded(),
-        Coarticulation::embedded(),
-    );
+    let keep = oris_speech::KeepRules::compile(&BlendRules::embedded(), &rig);
+    let visemes = Visemes::embedded().bind(&rig, &keep).unwrap();
+    let co = Coarticulation::embedded();
     let inv = Inventory::dectalk();
     let lib = Library {
         visemes: &visemes,
-        rules: &rules,
+        keep: &keep,
         inventory: inv,
         coarticulation: &co,
     };

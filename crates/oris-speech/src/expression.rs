@@ -8,8 +8,10 @@
 //! (`assets/expressions/emotions.toml`) are AU strings plus optional extra muscles, scaled by
 //! an intensity 0..1. User files add or override entries by name. Nothing here renders.
 
+use crate::error::Error;
 use crate::pose::Pose;
 use crate::rig::Rig;
+use oris_face::curve::{side_stem, twin_name};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
@@ -48,23 +50,29 @@ impl Posture {
     /// The value for one control name, expanding side-less entries.
     pub fn value_for(&self, control: &str) -> f32 {
         let mut v = self.values.get(control).copied().unwrap_or(0.0);
-        for side in ["_left", "_right"] {
-            if let Some(base) = control.strip_suffix(side) {
-                v += self.values.get(base).copied().unwrap_or(0.0);
-            }
+        if let Some((stem, _)) = side_stem(control) {
+            v += self.values.get(stem).copied().unwrap_or(0.0);
         }
         v
     }
 
+    /// One value per control of the rig, by index (side-less entries expanded, not clamped).
+    pub fn dense(&self, rig: &Rig) -> Vec<f32> {
+        rig.controls
+            .iter()
+            .map(|c| self.value_for(&c.name))
+            .collect()
+    }
+
     /// Check every name against the rig (a name must be a control, or the side-less stem of
     /// a left/right pair).
-    pub fn check(&self, rig: &Rig) -> Result<(), String> {
+    pub fn check(&self, rig: &Rig) -> Result<(), Error> {
         for name in self.values.keys() {
             let known = rig.control(name).is_some()
                 || (rig.control(&format!("{name}_left")).is_some()
                     && rig.control(&format!("{name}_right")).is_some());
             if !known {
-                return Err(format!("unknown control '{name}'"));
+                return Err(Error::UnknownControl(name.clone()));
             }
         }
         Ok(())
@@ -84,13 +92,7 @@ impl Posture {
 pub fn mirror_pose(rig: &Rig, pose: &Pose) -> Pose {
     let mut out = pose.clone();
     for (i, c) in rig.controls.iter().enumerate() {
-        let twin = if let Some(b) = c.name.strip_suffix("_left") {
-            rig.control(&format!("{b}_right"))
-        } else if let Some(b) = c.name.strip_suffix("_right") {
-            rig.control(&format!("{b}_left"))
-        } else {
-            None
-        };
+        let twin = twin_name(&c.name).and_then(|t| rig.control(&t));
         if let Some(j) = twin {
             out.values[i] = pose.values[j];
         }
@@ -217,7 +219,7 @@ impl Expressions {
                     .map_err(|reason| PostureError::Invalid {
                         source_name: source.into(),
                         what: format!("emotion.{name}"),
-                        reason,
+                        reason: reason.to_string(),
                     })?;
             for (m, v) in spec.muscles {
                 posture.add(&m, v);
@@ -236,7 +238,7 @@ impl Expressions {
 
     /// Parse an AU string: items "12", "12:0.6", "L14:0.8", "R12", separated by spaces,
     /// commas or '+'; "AU" prefixes are allowed ("AU12:0.5").
-    pub fn parse_aus(&self, text: &str) -> Result<Posture, String> {
+    pub fn parse_aus(&self, text: &str) -> Result<Posture, Error> {
         let mut out = Posture::default();
         for item in text
             .split(|c: char| c.is_whitespace() || c == ',' || c == '+')
@@ -245,13 +247,16 @@ impl Expressions {
             let (code, intensity) = match item.split_once(':') {
                 Some((c, v)) => (
                     c,
-                    v.parse::<f32>()
-                        .map_err(|_| format!("AU '{item}': '{v}' is not a number"))?,
+                    v.parse::<f32>().map_err(|_| {
+                        Error::ActionUnits(format!("AU '{item}': '{v}' is not a number"))
+                    })?,
                 ),
                 None => (item, 1.0),
             };
             if !(0.0..=1.0).contains(&intensity) {
-                return Err(format!("AU '{item}': intensity must be 0 to 1"));
+                return Err(Error::ActionUnits(format!(
+                    "AU '{item}': intensity must be 0 to 1"
+                )));
             }
             let code = code.trim_start_matches("AU").trim_start_matches("au");
             let (side, num) = match code.chars().next() {
@@ -260,23 +265,25 @@ impl Expressions {
                 _ => (None, code),
             };
             let n: u32 = num.parse().map_err(|_| {
-                format!("'{item}' is not an action unit (write e.g. 12, 12:0.5 or L14)")
+                Error::ActionUnits(format!(
+                    "'{item}' is not an action unit (write e.g. 12, 12:0.5 or L14)"
+                ))
             })?;
             let au = self.aus.get(&n).ok_or_else(|| {
-                format!(
+                Error::ActionUnits(format!(
                     "AU {n} is not defined (defined: {})",
                     self.aus
                         .keys()
                         .map(|k| k.to_string())
                         .collect::<Vec<_>>()
                         .join(" ")
-                )
+                ))
             })?;
             for (m, v) in &au.posture.values {
                 match side {
                     None => out.add(m, v * intensity),
                     // a one-sided AU moves that side of each pair; a side-less control at half
-                    Some(s) if m.ends_with("_left") || m.ends_with("_right") => {
+                    Some(s) if side_stem(m).is_some() => {
                         if m.ends_with(s) {
                             out.add(m, v * intensity)
                         }
@@ -295,17 +302,19 @@ impl Expressions {
     }
 
     /// An emotion at an intensity (0..1).
-    pub fn emotion(&self, name: &str, intensity: f32) -> Result<Posture, String> {
-        let e = self.emotions.get(name).ok_or_else(|| {
-            format!(
-                "unknown emotion '{name}' (known: {})",
-                self.emotions.keys().cloned().collect::<Vec<_>>().join(", ")
-            )
-        })?;
+    pub fn emotion(&self, name: &str, intensity: f32) -> Result<Posture, Error> {
+        let e = self
+            .emotions
+            .get(name)
+            .ok_or_else(|| Error::UnknownEmotion {
+                name: name.to_string(),
+                known: self.emotions.keys().cloned().collect::<Vec<_>>().join(", "),
+            })?;
         if !(0.0..=1.0).contains(&intensity) || !intensity.is_finite() {
-            return Err(format!(
-                "emotion '{name}': intensity {intensity} must be 0 to 1"
-            ));
+            return Err(Error::Intensity {
+                name: name.to_string(),
+                value: intensity,
+            });
         }
         Ok(e.posture.scaled(intensity))
     }

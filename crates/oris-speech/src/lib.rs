@@ -8,13 +8,17 @@
 //! through its control interface ([`Rig`]'s control list, [`Pose`], [`ControlKind`],
 //! [`Lid`]): this crate knows no vertices, meshes, images or files on disk.
 
+mod error;
 pub mod expression;
+pub mod keep;
 pub mod phoneme;
 pub mod speech;
 pub mod timeline;
 pub mod viseme;
 
 // The face's control interface, the only part of oris-face this crate uses.
+pub use error::Error;
+pub use keep::{KeepRules, Treatment};
 pub use oris_face::eye::Lid;
 pub use oris_face::rig::ControlKind;
 pub(crate) use oris_face::{datafile, eye, pose, rig};

@@ -8,7 +8,9 @@
 //! (`assets/visemes/blend.toml`) protects the articulation that makes it visible while the
 //! emotion shapes everything else. User files add or override visemes by code.
 
+use crate::error::Error;
 use crate::expression::{Posture, PostureError};
+use crate::keep::{KeepRules, Treatment};
 use crate::pose::Pose;
 use crate::rig::Rig;
 use serde::Deserialize;
@@ -124,19 +126,78 @@ impl Visemes {
     }
 
     /// Check every viseme's names against a rig and its keep class against the rules.
-    pub fn check(&self, rig: &Rig, rules: &BlendRules) -> Result<(), String> {
+    pub fn check(&self, rig: &Rig, rules: &BlendRules) -> Result<(), Error> {
         for v in &self.list {
+            let err = |reason| Error::Viseme {
+                code: v.code.clone(),
+                reason: Box::new(reason),
+            };
             for p in std::iter::once(&v.start).chain(&v.end) {
-                p.check(rig)
-                    .map_err(|e| format!("viseme '{}': {e}", v.code))?;
+                p.check(rig).map_err(err)?;
             }
             if let Some(k) = &v.keep {
                 if !rules.keep.contains_key(k) {
-                    return Err(format!("viseme '{}': unknown keep class '{k}'", v.code));
+                    return Err(err(Error::UnknownKeepClass(k.clone())));
                 }
             }
         }
         Ok(())
+    }
+
+    /// Resolve every viseme against a rig once: control values by index, the keep class by
+    /// number. Checks as [`Visemes::check`] does.
+    pub fn bind(&self, rig: &Rig, keep: &KeepRules) -> Result<BoundVisemes, Error> {
+        let mut list = Vec::with_capacity(self.list.len());
+        for v in &self.list {
+            let err = |reason| Error::Viseme {
+                code: v.code.clone(),
+                reason: Box::new(reason),
+            };
+            for p in std::iter::once(&v.start).chain(&v.end) {
+                p.check(rig).map_err(err)?;
+            }
+            let class = match &v.keep {
+                Some(k) => Some(
+                    keep.class(k)
+                        .ok_or_else(|| err(Error::UnknownKeepClass(k.clone())))?,
+                ),
+                None => None,
+            };
+            list.push(BoundViseme {
+                code: v.code.clone(),
+                class,
+                start: v.start.dense(rig),
+                end: v.end.as_ref().map(|e| e.dense(rig)),
+            });
+        }
+        Ok(BoundVisemes { list })
+    }
+}
+
+/// A viseme resolved against a rig: values by control index.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoundViseme {
+    /// The DECtalk code.
+    pub code: String,
+    /// The keep class's number in the compiled [`KeepRules`].
+    pub class: Option<usize>,
+    /// The posture (a diphthong's start), one value per control.
+    pub start: Vec<f32>,
+    /// A diphthong's end, one value per control.
+    pub end: Option<Vec<f32>>,
+}
+
+/// The viseme table resolved against a rig.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoundVisemes {
+    /// In table order.
+    pub list: Vec<BoundViseme>,
+}
+
+impl BoundVisemes {
+    /// The viseme of a phoneme code.
+    pub fn get(&self, code: &str) -> Option<&BoundViseme> {
+        self.list.iter().find(|v| v.code == code)
     }
 }
 
@@ -173,43 +234,26 @@ pub enum BlendMode {
 }
 
 impl std::str::FromStr for BlendMode {
-    type Err = String;
-    fn from_str(s: &str) -> Result<BlendMode, String> {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<BlendMode, Error> {
         match s {
             "weighted" => Ok(BlendMode::Weighted),
             "speech-aware" | "speech" => Ok(BlendMode::SpeechAware),
-            other => Err(format!(
-                "unknown blend '{other}': choose speech-aware or weighted"
-            )),
+            other => Err(Error::UnknownBlend(other.to_string())),
         }
     }
 }
 
-fn listed(list: &[String], control: &str) -> bool {
-    let stem = control
-        .strip_suffix("_left")
-        .or_else(|| control.strip_suffix("_right"));
-    list.iter()
-        .any(|n| n == control || Some(n.as_str()) == stem)
-}
-
-fn scale_of(map: &BTreeMap<String, f32>, control: &str) -> Option<f32> {
-    let stem = control
-        .strip_suffix("_left")
-        .or_else(|| control.strip_suffix("_right"));
-    map.get(control)
-        .or_else(|| stem.and_then(|s| map.get(s)))
-        .copied()
-}
-
-/// Blend an emotion (weight `w_e`) with a viseme posture (weight `w_v`) into a pose.
+/// Blend an emotion (weight `w_e`) with a viseme posture (weight `w_v`) into a pose; `keep`
+/// is the viseme's keep class compiled for this rig ([`KeepRules::of`]), used when `mode`
+/// is speech-aware.
 pub fn blend(
     rig: &Rig,
     emotion: &Posture,
     w_e: f32,
     viseme: &Posture,
     w_v: f32,
-    keep: Option<&KeepRule>,
+    keep: Option<&[Treatment]>,
     mode: BlendMode,
 ) -> Pose {
     let mut pose = Pose::neutral(rig);
@@ -218,18 +262,11 @@ pub fn blend(
             emotion.value_for(&c.name) * w_e,
             viseme.value_for(&c.name) * w_v,
         );
-        let value = match (mode, keep) {
-            (BlendMode::SpeechAware, Some(rule)) if listed(&rule.hold, &c.name) => {
-                v + e * (1.0 - w_v)
-            }
-            (BlendMode::SpeechAware, Some(rule)) if scale_of(&rule.scale, &c.name).is_some() => {
-                let s = scale_of(&rule.scale, &c.name).unwrap();
-                v + e * (1.0 - w_v * (1.0 - s))
-            }
-            (BlendMode::SpeechAware, Some(rule)) if listed(&rule.floor, &c.name) => v.max(e),
-            _ => v + e,
+        let treatment = match (mode, keep) {
+            (BlendMode::SpeechAware, Some(t)) => t[i],
+            _ => Treatment::Add,
         };
-        pose.values[i] = value.clamp(c.min, c.max);
+        pose.values[i] = treatment.blend(e, v, w_v).clamp(c.min, c.max);
     }
     pose
 }

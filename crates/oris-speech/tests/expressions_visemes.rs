@@ -6,6 +6,7 @@ use oris_face::{Face, Pose, PoseField, Rig};
 use oris_speech::expression::{mirror_pose, Expressions, Posture};
 use oris_speech::phoneme::Inventory;
 use oris_speech::viseme::{blend, BlendMode, BlendRules, Visemes};
+use oris_speech::KeepRules;
 use std::sync::OnceLock;
 
 struct World {
@@ -15,6 +16,7 @@ struct World {
     x: Expressions,
     v: Visemes,
     rules: BlendRules,
+    keep: KeepRules,
 }
 
 fn world() -> &'static World {
@@ -25,11 +27,12 @@ fn world() -> &'static World {
         let field = PoseField::new(&face, &rig);
         World {
             face,
-            rig,
             field,
             x: Expressions::embedded(),
             v: Visemes::embedded(),
             rules: BlendRules::embedded(),
+            keep: KeepRules::compile(&BlendRules::embedded(), &rig),
+            rig,
         }
     })
 }
@@ -52,7 +55,7 @@ fn viseme(code: &str) -> Measurements {
 fn blended(emotion: &str, code: &str, mode: BlendMode) -> Pose {
     let w = world();
     let vis = w.v.get(code).unwrap();
-    let keep = vis.keep.as_ref().map(|k| &w.rules.keep[k]);
+    let keep = w.keep.of(vis.keep.as_deref());
     blend(
         &w.rig,
         &w.x.emotion(emotion, 1.0).unwrap(),
@@ -199,7 +202,7 @@ fn blend_weights_zero_and_one_give_the_pure_postures() {
     let w = world();
     let e = w.x.emotion("happiness", 1.0).unwrap();
     let vis = w.v.get("aa").unwrap();
-    let keep = vis.keep.as_ref().map(|k| &w.rules.keep[k]);
+    let keep = w.keep.of(vis.keep.as_deref());
     for mode in [BlendMode::Weighted, BlendMode::SpeechAware] {
         assert_eq!(
             blend(&w.rig, &e, 1.0, &vis.at(0.0), 0.0, keep, mode),
@@ -315,16 +318,19 @@ fn au_strings_and_user_files_are_checked() {
         .x
         .parse_aus("99")
         .unwrap_err()
+        .to_string()
         .contains("AU 99 is not defined"));
     assert!(w
         .x
         .parse_aus("12:1.5")
         .unwrap_err()
+        .to_string()
         .contains("intensity must be 0 to 1"));
     assert!(w
         .x
         .parse_aus("smile")
         .unwrap_err()
+        .to_string()
         .contains("is not an action unit"));
     let mut x = Expressions::embedded();
     x.add_emotions("[emotion.smirk]\naus = \"L12:0.6\"\n", "mine.toml")
@@ -356,5 +362,9 @@ fn au_strings_and_user_files_are_checked() {
     let bad = Posture {
         values: [("zygomatic_mayor".to_string(), 1.0)].into(),
     };
-    assert!(bad.check(&w.rig).unwrap_err().contains("zygomatic_mayor"));
+    assert!(bad
+        .check(&w.rig)
+        .unwrap_err()
+        .to_string()
+        .contains("zygomatic_mayor"));
 }

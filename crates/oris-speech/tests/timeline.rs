@@ -8,7 +8,9 @@ use oris_speech::speech::{resolve_phones, Label, Phone};
 use oris_speech::timeline::{
     animate, animate_at, AnimationOptions, Coarticulation, EmotionTrack, EyeOptions, Library, Mode,
 };
+use oris_speech::viseme::BoundVisemes;
 use oris_speech::viseme::{BlendMode, BlendRules, Visemes};
+use oris_speech::KeepRules;
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
@@ -47,8 +49,9 @@ struct W {
     face: Face,
     rig: Rig,
     field: PoseField,
-    visemes: Visemes,
-    rules: BlendRules,
+    visemes: BoundVisemes,
+    named: Visemes,
+    keep: KeepRules,
     co: Coarticulation,
 }
 
@@ -58,12 +61,15 @@ fn w() -> &'static W {
         let face = Face::canonical();
         let rig = Rig::default_for(&face);
         let field = PoseField::new(&face, &rig);
+        let keep = KeepRules::compile(&BlendRules::embedded(), &rig);
+        let visemes = Visemes::embedded().bind(&rig, &keep).unwrap();
         W {
             face,
             rig,
             field,
-            visemes: Visemes::embedded(),
-            rules: BlendRules::embedded(),
+            visemes,
+            named: Visemes::embedded(),
+            keep,
             co: Coarticulation::embedded(),
         }
     })
@@ -72,7 +78,7 @@ fn w() -> &'static W {
 fn lib(w: &W) -> Library<'_> {
     Library {
         visemes: &w.visemes,
-        rules: &w.rules,
+        keep: &w.keep,
         inventory: Inventory::dectalk(),
         coarticulation: &w.co,
     }
@@ -188,7 +194,7 @@ fn linear_mode_reaches_each_vowel_at_its_centre() {
         },
     )
     .unwrap();
-    let posture = |code: &str| w.visemes.get(code).unwrap().at(0.0).to_pose(&w.rig);
+    let posture = |code: &str| w.named.get(code).unwrap().at(0.0).to_pose(&w.rig);
     let dist = |a: &oris_face::Pose, b: &oris_face::Pose| {
         a.values
             .iter()

@@ -16,7 +16,8 @@ use oris_render::{Camera, View};
 use oris_speech::expression::Expressions;
 use oris_speech::phoneme::Inventory;
 use oris_speech::timeline::{Coarticulation, Library};
-use oris_speech::viseme::{BlendRules, Visemes};
+use oris_speech::viseme::{BlendRules, BoundVisemes, Visemes};
+use oris_speech::KeepRules;
 use std::path::{Path, PathBuf};
 
 /// User files that replace or extend the embedded defaults (all optional).
@@ -49,8 +50,12 @@ pub struct Character {
     pub expressions: Expressions,
     /// The viseme table.
     pub visemes: Visemes,
-    /// The speech-aware blend's keep rules.
+    /// The speech-aware blend's keep rules as written.
     pub rules: BlendRules,
+    /// The keep rules compiled for the rig (by control index).
+    pub keep: KeepRules,
+    /// The viseme table bound to the rig (by control index).
+    pub bound_visemes: BoundVisemes,
     /// The phoneme inventory (durations, dominance).
     pub inventory: &'static Inventory,
     /// The coarticulation table.
@@ -149,7 +154,8 @@ impl Character {
                 ))
             })?;
         }
-        visemes.check(&rig, &rules).map_err(|r| {
+        let keep = KeepRules::compile(&rules, &rig);
+        let bound_visemes = visemes.bind(&rig, &keep).map_err(|r| {
             Error::input(format!(
                 "{}: {r}",
                 source(&files.visemes, "embedded visemes")
@@ -163,16 +169,19 @@ impl Character {
             expressions,
             visemes,
             rules,
+            keep,
+            bound_visemes,
             inventory: Inventory::dectalk(),
             coarticulation: Coarticulation::embedded(),
         })
     }
 
-    /// What the timeline reads: visemes, blend rules, inventory, coarticulation.
+    /// What the timeline reads: visemes and keep rules bound to the rig, inventory,
+    /// coarticulation.
     pub fn timeline_library(&self) -> Library<'_> {
         Library {
-            visemes: &self.visemes,
-            rules: &self.rules,
+            visemes: &self.bound_visemes,
+            keep: &self.keep,
             inventory: self.inventory,
             coarticulation: &self.coarticulation,
         }

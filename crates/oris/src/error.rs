@@ -29,6 +29,13 @@ pub enum Error {
     Png(#[from] oris_render::WritePngError),
 }
 
+impl From<oris_speech::Error> for Error {
+    /// The speech layer's errors are all about its input (names, numbers, strings).
+    fn from(e: oris_speech::Error) -> Error {
+        Error::Input(e.to_string())
+    }
+}
+
 impl Error {
     /// An input error with this message.
     pub fn input(message: impl Into<String>) -> Error {

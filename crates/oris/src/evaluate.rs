@@ -110,7 +110,7 @@ pub fn stimuli(
         let c = &t2.class[class];
         let (phones, d) = utterance(&c.stimulus);
         let opts = test_options(d, seed);
-        let anim = animate(rig, &tl, &phones, &[], &opts).map_err(Error::Input)?;
+        let anim = animate(rig, &tl, &phones, &[], &opts)?;
         let name = format!("stimulus_{:02}.mp4", n + 1);
         job.write(&folder.join(&name), &anim, None, &mut |_| {})?;
         key += &format!("{name},{class},{},{}\n", c.stimulus, c.example);
@@ -207,8 +207,7 @@ pub fn model_observer(
         for code in &c.phonemes {
             let (phones, d) = utterance(code);
             let opts = test_options(d, seed);
-            let pose = animate_at(rig, &tl, &phones, &[], &opts, vec![0.65])
-                .map_err(Error::Input)?
+            let pose = animate_at(rig, &tl, &phones, &[], &opts, vec![0.65])?
                 .poses
                 .remove(0);
             let r = measure_pose(character, &pose);

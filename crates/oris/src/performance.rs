@@ -6,7 +6,7 @@
 //! sinks read it and nothing else of the speech.
 
 use crate::character::Character;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::source::Speech;
 use oris_speech::speech::Phone;
 use oris_speech::timeline::{animate, Animation, AnimationOptions, EmotionTrack, EyeOptions, Mode};
@@ -74,8 +74,7 @@ impl Performance {
             &speech.phones,
             tracks,
             &opts,
-        )
-        .map_err(Error::Input)?;
+        )?;
         Ok(Performance {
             animation,
             phones: speech.phones.clone(),

@@ -81,15 +81,12 @@ pub fn poses(
                     "usage: oris sheet blend EMOTION VISEME (e.g. happiness aa)",
                 ));
             };
-            let e = lib
-                .expressions
-                .emotion(emotion, 1.0)
-                .map_err(Error::Input)?;
+            let e = lib.expressions.emotion(emotion, 1.0)?;
             let v = lib
                 .visemes
                 .get(code)
                 .ok_or_else(|| Error::input(format!("unknown viseme '{code}'")))?;
-            let keep = v.keep.as_ref().and_then(|k| lib.rules.keep.get(k));
+            let keep = lib.keep.of(v.keep.as_deref());
             poses.push((emotion.clone(), e.to_pose(rig)));
             poses.push((format!("/{code}/"), v.at(0.0).to_pose(rig)));
             for w in [0.5, 1.0] {

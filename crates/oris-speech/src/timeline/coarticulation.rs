@@ -69,10 +69,7 @@ impl Coarticulation {
         names
             .iter()
             .map(|n| {
-                let stem = n
-                    .strip_suffix("_left")
-                    .or_else(|| n.strip_suffix("_right"))
-                    .unwrap_or(n);
+                let stem = oris_face::curve::side_stem(n).map_or(n.as_str(), |(s, _)| s);
                 self.group
                     .iter()
                     .position(|g| {

@@ -36,7 +36,7 @@ const OPEN: f64 = 0.145;
 
 /// Lid closure 0..1 of a blink starting at 0, at time `t` after its start.
 pub fn blink_profile(t: f64) -> f64 {
-    let s = |x: f64| x * x * (3.0 - 2.0 * x);
+    let s = oris_face::curve::smoothstep::<f64>;
     if !(0.0..=CLOSE + SHUT + OPEN).contains(&t) {
         0.0
     } else if t < CLOSE {
@@ -120,7 +120,7 @@ impl EyeTrack {
                 pitch = p;
             } else if t > s {
                 let a = (t - s) / d;
-                let a = a * a * (3.0 - 2.0 * a);
+                let a = oris_face::curve::smoothstep(a);
                 return (yaw + (y - yaw) * a, pitch + (p - pitch) * a);
             } else {
                 break;
