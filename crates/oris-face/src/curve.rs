@@ -1,4 +1,8 @@
-//! The smooth ramps every stage shares, written once so that each computes the same bits.
+//! The smooth ramps every stage shares, written once so that each computes the same bits,
+//! and the spelling of left/right control names.
+//!
+//! Contract: takes numbers (or control names) and gives smoothsteps in a fixed order of
+//! operations (or a name's side-less stem, side and twin). It knows no face, muscle or pose.
 
 use std::ops::{Mul, Sub};
 

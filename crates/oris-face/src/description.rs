@@ -11,58 +11,89 @@ use std::collections::BTreeMap;
 /// The chin-to-forehead_top height on which description and rig lengths are given.
 pub const REFERENCE_HEIGHT: f32 = 17.67;
 
+/// A face description: the names a mesh's vertices go by and how to prepare it.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FaceDescription {
+    /// Landmark name -> vertex index (sides are the subject's: `_left` is +x).
     pub landmarks: BTreeMap<String, u32>,
+    /// Opening contours: name -> vertex chain, corner to corner (see [`opening_pairs`]).
     pub contours: BTreeMap<String, Vec<u32>>,
+    /// The parameters that prepare the mesh to speak.
     pub preparation: Preparation,
 }
 
+/// How a raw mesh is prepared (lengths in reference centimetres).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Preparation {
+    /// Loop subdivision steps (at most 4).
     pub subdivisions: u32,
+    /// How far beyond the inner lip edge sealing the lips reaches.
     pub seal_reach: f32,
+    /// The eyeballs.
     pub eyes: EyeParams,
+    /// The cavity behind the lips.
     pub mouth: MouthParams,
+    /// The teeth and gums.
     pub teeth: TeethParams,
+    /// The tongue.
     pub tongue: TongueParams,
 }
 
+/// The eyeballs behind the lid openings (reference cm).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EyeParams {
+    /// Eyeball radius.
     pub radius: f32,
+    /// How far the eyeball's front sits behind the lid margins' front-most point.
     pub inset: f32,
+    /// Radius of the iris on the eyeball's surface.
     pub iris_radius: f32,
+    /// Radius of the pupil.
     pub pupil_radius: f32,
 }
 
+/// The cavity behind the lips (reference cm, but for the width).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MouthParams {
+    /// Depth of the lips' inner surface behind the inner lip edge.
     pub lip_depth: f32,
+    /// Depth of the cavity's back behind the inner lip edge.
     pub cavity_depth: f32,
+    /// Width of the cavity, relative to the mouth's.
     pub cavity_width: f32,
+    /// How far the cavity bulges above and below the inner lip edge at the midline.
     pub cavity_height: f32,
 }
 
+/// The teeth and gums: two dental arches behind the closed lips (reference cm).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TeethParams {
+    /// Distance of the upper incisors' front behind the upper lip's inner centre.
     pub behind_lip: f32,
+    /// How far the upper incisal edge sits below the lip line.
     pub show_below_lip: f32,
+    /// Half width of the upper arch (the lower one is 0.93 of it).
     pub arch_half_width: f32,
+    /// Depth of the arch's parabola from the incisors to its ends.
     pub arch_depth: f32,
+    /// Visible crown height of the upper incisors.
     pub upper_crown: f32,
+    /// Visible crown height of the lower incisors.
     pub lower_crown: f32,
+    /// Vertical overlap of the upper incisors over the lower.
     pub overbite: f32,
+    /// Horizontal distance of the lower incisors behind the upper.
     pub overjet: f32,
     /// How finely each tooth and each gum mound is cut (each is a small closed
     /// superellipsoid; 28 of each).
     #[serde(default = "Tessellation::tooth")]
     pub tooth_mesh: Tessellation,
+    /// How finely each gum mound is cut.
     #[serde(default = "Tessellation::gum")]
     pub gum_mesh: Tessellation,
 }
@@ -72,7 +103,9 @@ pub struct TeethParams {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Tessellation {
+    /// Rings between the poles.
     pub rings: u32,
+    /// Segments around.
     pub segments: u32,
 }
 
@@ -102,24 +135,39 @@ impl Tessellation {
     }
 }
 
+/// The tongue at rest (reference cm).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TongueParams {
+    /// Length from root to tip.
     pub length: f32,
+    /// Half width (it tapers toward the tip).
     pub half_width: f32,
+    /// Thickness.
     pub thickness: f32,
+    /// Gap between the tip and the back of the lower incisors.
     pub behind_teeth: f32,
 }
 
+/// A face description that could not be read or does not fit its mesh.
 #[derive(Debug, thiserror::Error)]
 pub enum DescriptionError {
+    /// The text is not valid TOML, or a field is missing, unknown or mistyped.
     #[error("{source_name}: {message}")]
     Toml {
+        /// The file (or embedded source) it came from.
         source_name: String,
+        /// "line N: reason".
         message: String,
     },
+    /// A required landmark or contour is missing, or a vertex index is out of range.
     #[error("{source_name}: {reason}")]
-    Invalid { source_name: String, reason: String },
+    Invalid {
+        /// The file (or embedded source) it came from.
+        source_name: String,
+        /// Why it is refused.
+        reason: String,
+    },
 }
 
 /// The landmarks every face description must name (the rig and preparation rely on them).
@@ -156,6 +204,8 @@ impl FaceDescription {
             .expect("embedded face description is valid")
     }
 
+    /// Read a description's text and check it against a mesh of `vertex_count` vertices;
+    /// errors name `source_name` and the reason.
     pub fn parse(
         text: &str,
         source_name: &str,
@@ -210,6 +260,7 @@ impl FaceDescription {
         Ok(d)
     }
 
+    /// The vertex index of a landmark.
     pub fn landmark(&self, name: &str) -> Option<u32> {
         self.landmarks.get(name).copied()
     }
@@ -224,5 +275,7 @@ pub fn opening_pairs() -> [(&'static str, &'static str); 3] {
     ]
 }
 
+/// The description of the MediaPipe canonical face (`assets/mediapipe/face.toml`), embedded.
 pub const CANONICAL_DESCRIPTION: &str = include_str!("../assets/mediapipe/face.toml");
+/// The MediaPipe canonical face mesh (`assets/mediapipe/canonical_face.obj`), embedded.
 pub const CANONICAL_OBJ: &str = include_str!("../assets/mediapipe/canonical_face.obj");

@@ -8,22 +8,31 @@
 //! raising; a lower lid value in 0..1 raises the lower lid by `a * w * raise_fraction *
 //! closure`. The eyeball turns rigidly about its centre for gaze (yaw: toward the subject's
 //! left, pitch: up). All are rotations from the rest pose, summed with the muscles.
+//!
+//! Contract: takes a prepared face (its eyes' centres and lid margins, its skin) and gives
+//! each lid's sparse per-vertex weights and closure angles, and the rotations for a lid value
+//! or a gaze. It knows no rig file, pose or control name.
 
 use crate::face::openings::Profile;
 use crate::face::Face;
 use crate::muscle::smoothstep;
 use glam::{Quat, Vec3};
 
+/// Which lid of an eye.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Lid {
+    /// The upper lid: raises (+) or closes (-).
     Upper,
+    /// The lower lid: raises (+) toward the upper.
     Lower,
 }
 
+/// One eyelid: a rotation of the lid's skin about its eyeball's centre.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Eyelid {
     /// 0 = the subject's left eye, 1 = right.
     pub eye: usize,
+    /// Upper or lower.
     pub lid: Lid,
     /// Elevation band (radians) over which the weight falls from the margin.
     pub band: f32,
@@ -41,6 +50,8 @@ fn elevation(centre: Vec3, p: Vec3) -> f32 {
 }
 
 impl Eyelid {
+    /// Each lid vertex of `face` (skin, then the skirt vertices that follow it) with its
+    /// weight and closure angle.
     pub fn weights(&self, face: &Face) -> LidWeights {
         let eye = &face.eyes[self.eye];
         let c = eye.centre;

@@ -8,13 +8,19 @@
 //! beyond the mouth corners where the cheek stretches. The jaw's displacement is taken from
 //! the rest pose and summed with the muscles' like any other muscle (2.1.3). It is not
 //! linear in the angle, so it is evaluated exactly every pose.
+//!
+//! Contract: takes a prepared face (parts, lip sides, lip line, followers) and gives every
+//! vertex's jaw weight, and a vertex's displacement for a weight and an angle. It knows no
+//! rig file, pose or control name.
 
 use crate::face::{Face, JawFollow, Part};
 use crate::muscle::smoothstep;
 use glam::{Quat, Vec3};
 
+/// The jaw: the mandible's rotation about the axis through the jaw joints.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Jaw {
+    /// A point of the joint axis.
     pub pivot: Vec3,
     /// Unit rotation axis; a positive angle opens the mouth.
     pub axis: Vec3,
@@ -22,8 +28,9 @@ pub struct Jaw {
     pub max_angle: f32,
     /// Half-height of the smooth band beyond the mouth corners (face units).
     pub cheek_band: f32,
-    /// Weight of lateral skin relative to the centre, and the distance where it is reached.
+    /// Jaw weight of lateral skin relative to the centre of the lower lip.
     pub lateral_weight: f32,
+    /// Distance from the midline at which `lateral_weight` is reached (face units).
     pub lateral_falloff: f32,
 }
 

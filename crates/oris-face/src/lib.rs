@@ -8,6 +8,8 @@
 //! [`measure`] reads back as face-relative features. This crate knows no phonemes, images,
 //! files on disk or the command line.
 
+#![warn(missing_docs)]
+
 pub mod curve;
 pub mod datafile;
 pub mod description;

@@ -6,18 +6,24 @@
 //! mouth width; 0 when they touch or press), the lip width (outer corners), protrusion (mean
 //! forward travel of the outer lip centres from rest), the jaw angle (of the lower teeth about
 //! the jaw axis, degrees), the tongue tip and the lower lip's edge relative to the upper
-//! incisors' edge. Visible teeth areas need a renderer and are measured by the caller.
+//! incisors' edge. Visible teeth areas need a renderer and are measured by the caller:
+//! this module knows no images, phonemes or poses, only positions.
 
 use crate::face::openings::Profile;
 use crate::face::{Face, Part};
 use crate::rig::Rig;
 use glam::Vec3;
 
+/// What [`measure`] reads from a posed face (lengths face-relative).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Measurements {
+    /// Largest vertical gap between the inner lips over the middle 60% of the mouth's width.
     pub lip_opening: f32,
+    /// Distance between the outer mouth corners.
     pub lip_width: f32,
+    /// Mean forward travel of the outer lip centres from rest.
     pub protrusion: f32,
+    /// Jaw angle, degrees, from the turn of the lower teeth about the jaw's pivot.
     pub jaw_deg: f32,
     /// Tongue tip minus upper incisor edge (x, y, z), face-relative.
     pub tongue_tip: Vec3,
@@ -30,6 +36,7 @@ fn at(face: &Face, p: &[Vec3], name: &str) -> Vec3 {
     p[face.landmark(name).expect("a required landmark") as usize]
 }
 
+/// Measure the face posed at positions `p` (one per vertex of `face`).
 pub fn measure(face: &Face, rig: &Rig, p: &[Vec3]) -> Measurements {
     let h = face.height;
     let upper = Profile::of(p, &face.mouth.upper, |q| q.y);

@@ -7,38 +7,55 @@
 //! same positions: [`evaluate_direct`] runs every muscle formula on every vertex (the
 //! reference), [`PoseField`] precomputes each muscle's displacement field once per face,
 //! exploiting that it is linear in the contraction, and evaluates a pose as a sparse sum;
-//! the jaw, eyelids and eyeballs are rotations and stay exact per pose.
+//! the jaw, eyelids and eyeballs are rotations and stay exact per pose. It knows no
+//! phonemes, timelines or renderer: it takes a face, a rig and values, and gives positions.
 
 use crate::eye::{elevation_rotation, gaze_rotation, Eyelid};
 use crate::face::{Face, Part};
 use crate::rig::{ControlKind, Rig};
 use glam::{Quat, Vec3};
 
+/// One value per control of a rig, in [`Rig::controls`] order.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Pose {
+    /// The controls' values.
     pub values: Vec<f32>,
 }
 
+/// A control value that could not be set.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum PoseError {
+    /// The rig has no control of this name.
     #[error("unknown control '{name}'{hint}")]
-    Unknown { name: String, hint: String },
+    Unknown {
+        /// The name asked for.
+        name: String,
+        /// Close names, or where to find the list.
+        hint: String,
+    },
+    /// The value is outside the control's range (or not finite).
     #[error("{name} = {value}: out of range, allowed {min} to {max}")]
     OutOfRange {
+        /// The control.
         name: String,
+        /// The value refused.
         value: f32,
+        /// The control's smallest value.
         min: f32,
+        /// The control's largest value.
         max: f32,
     },
 }
 
 impl Pose {
+    /// Every control at 0: the rest face.
     pub fn neutral(rig: &Rig) -> Pose {
         Pose {
             values: vec![0.0; rig.controls.len()],
         }
     }
 
+    /// The value of the control named `name`.
     pub fn get(&self, rig: &Rig, name: &str) -> Option<f32> {
         rig.control(name).map(|i| self.values[i])
     }
@@ -198,7 +215,9 @@ pub fn evaluate_direct(face: &Face, rig: &Rig, pose: &Pose) -> Vec<Vec3> {
 /// A muscle's displacement field at unit contraction, sparse.
 #[derive(Clone, Debug, Default)]
 pub struct Field {
+    /// The vertices that move, increasing.
     pub vertices: Vec<u32>,
+    /// Each one's displacement at unit contraction.
     pub displacements: Vec<Vec3>,
 }
 
@@ -224,10 +243,12 @@ impl Field {
         field
     }
 
+    /// How many vertices move.
     pub fn len(&self) -> usize {
         self.vertices.len()
     }
 
+    /// Whether no vertex moves.
     pub fn is_empty(&self) -> bool {
         self.vertices.is_empty()
     }
@@ -246,8 +267,11 @@ struct Turning {
 #[derive(Clone, Debug)]
 pub struct PoseField {
     rest: Vec<Vec3>,
+    /// One field per linear muscle, as in [`Rig::linear`].
     pub linear: Vec<Field>,
+    /// The sphincter's field.
     pub sphincter: Field,
+    /// One field per tongue control, as in [`Rig::tongue`].
     pub tongue: Vec<Field>,
     jaw: Turning,
     /// Vertices the jaw carries after their own controls moved them (the tongue).
@@ -257,6 +281,7 @@ pub struct PoseField {
 }
 
 impl PoseField {
+    /// Precompute every field of `rig` on `face`.
     pub fn new(face: &Face, rig: &Rig) -> PoseField {
         let linear = rig
             .linear
@@ -334,6 +359,7 @@ impl PoseField {
         }
     }
 
+    /// The face's vertex count.
     pub fn vertex_count(&self) -> usize {
         self.rest.len()
     }
@@ -390,6 +416,7 @@ impl PoseField {
         }
     }
 
+    /// Evaluate a pose into new positions.
     pub fn evaluate(&self, rig: &Rig, pose: &Pose) -> Vec<Vec3> {
         let mut out = Vec::with_capacity(self.rest.len());
         self.evaluate_into(rig, pose, &mut out);

@@ -6,6 +6,7 @@
 //! walking the triangles. Boundary curves (the cut mouth, the eye openings, the mask's rim)
 //! are subdivided as cubic B-spline curves, independent of the interior, so openings stay
 //! clean. Each child triangle keeps its parent's material; UVs are interpolated linearly.
+//! It knows no faces or landmarks: their ids survive because the first ids are kept.
 //! Written by hand: no maintained crate does Loop subdivision with boundary rules on plain
 //! index buffers.
 

@@ -11,29 +11,42 @@
 //! - `width`: sideways by `m * (x - midline)/half_width` (-1 narrows, +1 widens).
 //!
 //! The jaw then carries the displaced tongue rigidly.
+//!
+//! Contract: takes the tongue's rest shape, a rest vertex and a control value, and gives the
+//! vertex's displacement (linear in the value) and the value's range. It knows no rig file,
+//! jaw angle or pose.
 
 use crate::face::mouth::TongueShape;
 use glam::Vec3;
 use serde::Deserialize;
 
+/// The movements of the tongue (`snake_case` in rig files).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TongueAction {
+    /// The tip up, curling slightly back (alveolars).
     TipRaise,
+    /// The tip forward, a little up (dentals).
     TipForward,
+    /// The body back (back vowels).
     BodyBack,
+    /// The dorsum up (velars, high vowels).
     BodyUp,
+    /// Narrower (-) or wider (+).
     Width,
 }
 
+/// One tongue control: a movement and its travel.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TongueControl {
+    /// Which movement.
     pub action: TongueAction,
     /// Travel at value 1 (face units).
     pub max: f32,
 }
 
 impl TongueControl {
+    /// Displacement of rest tongue vertex `p` at control value `value`.
     pub fn displacement(&self, shape: &TongueShape, p: Vec3, value: f32) -> Vec3 {
         let u = ((shape.tip.z - p.z) / shape.length).clamp(0.0, 1.0);
         let front = (1.0 - u / 0.45).max(0.0).powi(2);

@@ -2,7 +2,10 @@
 //!
 //! Contract: a [`TriMesh`] is positions, optional UVs (one per position),
 //! triangles as index triples and one [`Material`] per triangle. Parsing never
-//! panics on user input; errors name the source, the line and the reason.
+//! panics on user input; errors name the source, the line and the reason. It knows no
+//! faces, landmarks, muscles or renderer.
+
+#![warn(missing_docs)]
 
 use glam::{Vec2, Vec3};
 use std::fmt::Write as _;
@@ -11,18 +14,28 @@ use std::fmt::Write as _;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[repr(u8)]
 pub enum Material {
+    /// The face's skin.
     Skin = 0,
+    /// The lips (vermilion).
     Lips,
+    /// Teeth.
     Teeth,
+    /// Gums.
     Gums,
+    /// The tongue.
     Tongue,
+    /// The white of the eye.
     Sclera,
+    /// The iris.
     Iris,
+    /// The pupil.
     Pupil,
+    /// The dark inside of the mouth.
     Cavity,
 }
 
 impl Material {
+    /// Every material, in discriminant order.
     pub const ALL: [Material; 9] = [
         Material::Skin,
         Material::Lips,
@@ -36,11 +49,14 @@ impl Material {
     ];
 }
 
+/// A triangle mesh with one material per triangle.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TriMesh {
+    /// Vertex positions.
     pub positions: Vec<Vec3>,
     /// Empty, or one UV per position.
     pub uvs: Vec<Vec2>,
+    /// Triangles as index triples into `positions`.
     pub triangles: Vec<[u32; 3]>,
     /// One per triangle.
     pub materials: Vec<Material>,
@@ -49,11 +65,15 @@ pub struct TriMesh {
 /// An OBJ face corner while parsing: position index and optional texcoord index.
 type Corner = (usize, Option<usize>);
 
+/// An OBJ text that could not be read.
 #[derive(Debug, thiserror::Error)]
 #[error("{source_name}:{line}: {reason}")]
 pub struct ObjError {
+    /// The file (or embedded source) it came from.
     pub source_name: String,
+    /// The line at fault (1-based; 0 for the whole file).
     pub line: usize,
+    /// Why it is refused.
     pub reason: String,
 }
 
@@ -232,6 +252,7 @@ impl TriMesh {
     }
 }
 
+/// Axis-aligned bounds (min, max) of `points`; zero box when empty.
 pub fn bounds_of(points: &[Vec3]) -> (Vec3, Vec3) {
     if points.is_empty() {
         return (Vec3::ZERO, Vec3::ZERO);

@@ -1,5 +1,9 @@
 //! The eyes: an eyeball (sclera, iris, pupil) behind each lid opening and a short skirt from
 //! the lid margins back onto the eyeball so no gap shows around it.
+//!
+//! Contract: takes the positions and a lid opening of the face being prepared and gives the
+//! eyeball's centre, then the skirt and eyeball mesh (triangles in global vertex ids) with
+//! the skirt's followers. It knows no eyelid motion, gaze or rig.
 
 use super::openings::Opening;
 use super::shapes::eyeball;
@@ -13,11 +17,13 @@ use glam::Vec3;
 pub struct Eye {
     /// Centre of the eyeball: lids and the eyeball rotate about it.
     pub centre: Vec3,
+    /// Radius of the eyeball (face units).
     pub radius: f32,
     /// Lid margins on the prepared mesh (upper and lower chains, corner to corner).
     pub opening: Opening,
-    /// The eyeball's vertices: `eyeball_start .. eyeball_end`.
+    /// The eyeball's first vertex: its vertices are `eyeball_start .. eyeball_end`.
     pub eyeball_start: u32,
+    /// One past the eyeball's last vertex.
     pub eyeball_end: u32,
 }
 

@@ -6,15 +6,16 @@
 //! teeth on the skull, lower teeth and tongue on the jaw. Every vertex is tagged with the
 //! [`Part`] it belongs to and, for skin, its rest height above the lip line (the trimming
 //! surface). Vertices that are not skin but must move with it (the lips' inner surface, the
-//! cavity, the eye skirts) are [`Follower`]s of a skin vertex. Deterministic; no I/O.
+//! cavity, the eye skirts) are [`Follower`]s of a skin vertex. Deterministic; no I/O. It
+//! knows no muscles, rigs or poses: those find their places through its landmarks and tags.
 
 pub mod eyes;
 pub mod mouth;
 pub mod openings;
 pub mod shapes;
 
-use crate::description::{FaceDescription, REFERENCE_HEIGHT};
-use crate::mesh::TriMesh;
+use crate::description::{opening_pairs, FaceDescription, REFERENCE_HEIGHT};
+use crate::mesh::{Material, TriMesh};
 use glam::Vec3;
 use std::collections::BTreeMap;
 
@@ -24,13 +25,19 @@ pub use openings::{LipLine, Opening};
 /// What a vertex belongs to; muscles act on skin only, the jaw on skin and what it carries.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Part {
+    /// The face's surface, moved by the muscles.
     Skin,
     /// Moves with a skin vertex (see [`Follower`]).
     Attached,
+    /// The upper teeth and gums, fixed to the skull.
     UpperTeeth,
+    /// The lower teeth and gums, carried by the jaw.
     LowerTeeth,
+    /// The tongue, moved by its controls and carried by the jaw.
     Tongue,
+    /// The subject's left eyeball (+x).
     EyeballLeft,
+    /// The subject's right eyeball.
     EyeballRight,
 }
 
@@ -46,47 +53,64 @@ pub enum JawFollow {
 /// An attached vertex moves by `factor` times its parent's muscle displacement.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Follower {
+    /// The attached vertex.
     pub vertex: u32,
+    /// The skin vertex it follows.
     pub parent: u32,
+    /// Fraction of the parent's muscle displacement it takes.
     pub factor: f32,
+    /// How it takes the jaw's rotation.
     pub jaw: JawFollow,
     /// Whether it turns with its parent's eyelid.
     pub eyelid: bool,
 }
 
+/// A face prepared to speak: the mesh with its openings, inner parts and per-vertex tags.
 #[derive(Clone, Debug)]
 pub struct Face {
     /// Topology, materials and rest positions.
     pub mesh: TriMesh,
+    /// Landmark name -> vertex id (ids survive subdivision).
     pub landmarks: BTreeMap<String, u32>,
+    /// What each vertex belongs to.
     pub parts: Vec<Part>,
     /// Rest height above the lip line, measured before the lips were sealed (skin and
     /// attached vertices; the sign says upper or lower lip side).
     pub lip_side: Vec<f32>,
+    /// The vertices that move with a skin vertex.
     pub followers: Vec<Follower>,
+    /// The lip line (the trimming surface) of the unsealed rest face.
     pub lip_line: LipLine,
+    /// The mouth opening's inner lip chains.
     pub mouth: Opening,
     /// Subject's left eye (+x), then right.
     pub eyes: [Eye; 2],
-    /// Incisal edges on the midline at rest.
+    /// Incisal edge of the upper teeth on the midline at rest.
     pub upper_incisor_edge: Vec3,
+    /// Incisal edge of the lower teeth on the midline at rest.
     pub lower_incisor_edge: Vec3,
+    /// The tongue at rest, for its controls.
     pub tongue: mouth::TongueShape,
     /// The tongue vertex at the tip (front-most).
     pub tongue_tip: u32,
-    /// Chin to forehead_top distance, and its ratio to the reference height.
+    /// Chin to forehead_top distance (face units).
     pub height: f32,
+    /// `height` over the reference height: face units per reference centimetre.
     pub scale: f32,
     /// Rest bounds of the skin.
     pub skin_bounds: (Vec3, Vec3),
 }
 
+/// Why a mesh and its description could not be prepared.
 #[derive(Debug, thiserror::Error)]
 pub enum FaceError {
+    /// The opening between the named upper and lower contours was not found on the mesh
+    /// boundary after cutting.
     #[error(
         "opening {0}/{1} was not found on the mesh boundary after cutting (check the contours)"
     )]
     OpeningNotFound(String, String),
+    /// A landmark the preparation needs is not named.
     #[error("landmark '{0}' is missing from the face description")]
     Landmark(String),
 }
@@ -102,171 +126,47 @@ impl Face {
         Face::prepare(mesh, &FaceDescription::canonical()).expect("embedded face prepares")
     }
 
+    /// The vertex id of a landmark.
     pub fn landmark(&self, name: &str) -> Option<u32> {
         self.landmarks.get(name).copied()
     }
 
+    /// The rest position of a landmark.
     pub fn landmark_position(&self, name: &str) -> Option<Vec3> {
         self.landmark(name).map(|i| self.mesh.positions[i as usize])
     }
 
+    /// How many vertices are skin.
     pub fn skin_vertex_count(&self) -> usize {
         self.parts.iter().filter(|p| **p == Part::Skin).count()
     }
 
+    /// Prepare a raw face mesh and its description, step by step (see the module's
+    /// contract). Fails when a landmark it needs is missing or an opening is not found
+    /// after cutting.
     pub fn prepare(mut mesh: TriMesh, d: &FaceDescription) -> Result<Face, FaceError> {
-        let lm = |name: &str| {
-            d.landmark(name)
-                .ok_or_else(|| FaceError::Landmark(name.to_string()))
-        };
-        let c = |name: &str| &d.contours[name];
-        let height = (mesh.positions[lm("forehead_top")? as usize]
-            - mesh.positions[lm("chin")? as usize])
-            .length();
-        let scale = height / REFERENCE_HEIGHT;
-        mesh.materials = vec![crate::mesh::Material::Skin; mesh.triangles.len()];
-        for (u, l) in crate::description::opening_pairs() {
-            openings::cut_opening(&mut mesh, c(u), c(l));
-        }
-        let mut inner: Vec<u32> = c("inner_lip_upper").clone();
-        inner.extend(c("inner_lip_lower"));
-        openings::mark_lips(
-            &mut mesh,
-            &inner,
-            c("outer_lip_upper"),
-            c("outer_lip_lower"),
-        );
-        for _ in 0..d.preparation.subdivisions {
-            mesh = crate::subdivide::loop_subdivide(&mesh);
-        }
-        let find = |mesh: &TriMesh, u: &str, l: &str| {
-            let (uc, lc) = (c(u), c(l));
-            openings::find_opening(
-                &mesh.triangles,
-                uc[0],
-                *uc.last().unwrap(),
-                uc[uc.len() / 2],
-            )
-            .filter(|o| o.lower.contains(&lc[lc.len() / 2]))
-            .ok_or_else(|| FaceError::OpeningNotFound(u.to_string(), l.to_string()))
-        };
-        let mouth = find(&mesh, "inner_lip_upper", "inner_lip_lower")?;
-        let eye_l = find(&mesh, "eye_left_upper", "eye_left_lower")?;
-        let eye_r = find(&mesh, "eye_right_upper", "eye_right_lower")?;
-
-        // the lip line and every skin vertex's side, from the unsealed rest face
-        let skin_count = mesh.positions.len();
-        let lip_line = LipLine {
-            upper: openings::Profile::of(&mesh.positions, &mouth.upper, |p| p.y),
-            lower: openings::Profile::of(&mesh.positions, &mouth.lower, |p| p.y),
-        };
-        let eps = 1e-4 * scale;
-        let mut lip_side: Vec<f32> = mesh
-            .positions
-            .iter()
-            .map(|p| lip_line.height_above(*p))
-            .collect();
-        let corners = [mouth.upper[0], *mouth.upper.last().unwrap()];
-        for &v in &mouth.upper {
-            if !corners.contains(&v) {
-                lip_side[v as usize] = lip_side[v as usize].max(eps);
-            }
-        }
-        for &v in &mouth.lower {
-            if !corners.contains(&v) {
-                lip_side[v as usize] = lip_side[v as usize].min(-eps);
-            }
-        }
-        for &v in &corners {
-            lip_side[v as usize] = 0.0;
-        }
-        let skin = vec![true; skin_count];
-        openings::seal_lips(
-            &mut mesh.positions,
-            &skin,
-            &lip_side,
-            &lip_line,
-            d.preparation.seal_reach * scale,
-            0.025 * scale,
-        );
+        let (height, scale) = face_size(&mesh, d)?;
+        cut_openings(&mut mesh, d);
+        mark_lips(&mut mesh, d);
+        let mut mesh = subdivide(mesh, d.preparation.subdivisions);
+        let (mouth, [eye_l, eye_r]) = find_openings(&mesh, d)?;
+        let lip_line = trace_lip_line(&mesh.positions, &mouth);
+        let lip_side = lip_sides(&mesh.positions, &mouth, &lip_line, scale);
+        seal(&mut mesh.positions, &lip_side, &lip_line, d, scale);
         let skin_bounds = crate::mesh::bounds_of(&mesh.positions);
-        let mut parts = vec![Part::Skin; skin_count];
-        let mut followers = Vec::new();
-
-        // cavity behind the lips (its triangles use global ids)
-        let first = mesh.positions.len() as u32;
-        let (cav, cav_followers, cav_sides) = mouth::cavity(
-            &mesh.positions,
-            &mouth,
-            &lip_line,
-            &lip_side,
-            &d.preparation.mouth,
-            scale,
-            first,
-        );
-        push_attached(&mut mesh, cav);
-        parts.resize(mesh.positions.len(), Part::Attached);
-        lip_side.extend(cav_sides);
-        followers.extend(cav_followers);
-
-        // eyes
-        let mut eyes = Vec::new();
-        for (opening, part) in [(eye_l, Part::EyeballLeft), (eye_r, Part::EyeballRight)] {
-            let centre = eyes::eye_centre(&mesh.positions, &opening, &d.preparation.eyes, scale);
-            let first = mesh.positions.len() as u32;
-            let (parts_mesh, eye_followers) = eyes::eye_parts(
-                &mesh.positions,
-                &opening,
-                centre,
-                &d.preparation.eyes,
-                scale,
-                first,
-            );
-            let skirt_len = eye_followers.len();
-            push_attached(&mut mesh, parts_mesh);
-            for (k, _) in (first..mesh.positions.len() as u32).enumerate() {
-                parts.push(if k < skirt_len { Part::Attached } else { part });
-                let side = if k < skirt_len {
-                    lip_side[eye_followers[k].parent as usize]
-                } else {
-                    0.0
-                };
-                lip_side.push(side);
-            }
-            followers.extend(eye_followers);
-            eyes.push(Eye {
-                centre,
-                radius: d.preparation.eyes.radius * scale,
-                opening,
-                eyeball_start: first + skirt_len as u32,
-                eyeball_end: mesh.positions.len() as u32,
-            });
-        }
-
-        // teeth and tongue
-        let upper_inner = mesh.positions[lm("upper_lip_inner_centre")? as usize];
-        let mp = mouth::mouthparts(
-            &lip_line,
-            upper_inner,
-            &d.preparation.teeth,
-            &d.preparation.tongue,
-            scale,
-        );
-        for (m, part) in [
-            (&mp.upper_teeth, Part::UpperTeeth),
-            (&mp.lower_teeth, Part::LowerTeeth),
-            (&mp.tongue, Part::Tongue),
-        ] {
-            mesh.append(m);
-            parts.resize(mesh.positions.len(), part);
-            lip_side.resize(mesh.positions.len(), 0.0);
-        }
-        let tongue_tip = (0..mesh.positions.len())
-            .filter(|&i| parts[i] == Part::Tongue)
-            .max_by(|&a, &b| mesh.positions[a].z.total_cmp(&mesh.positions[b].z))
-            .expect("tongue has vertices") as u32;
+        let mut tags = Tags::skin(lip_side);
+        add_cavity(&mut mesh, &mut tags, &mouth, &lip_line, d, scale);
+        let left = add_eye(&mut mesh, &mut tags, eye_l, Part::EyeballLeft, d, scale);
+        let right = add_eye(&mut mesh, &mut tags, eye_r, Part::EyeballRight, d, scale);
+        let upper_inner = mesh.positions[landmark(d, "upper_lip_inner_centre")? as usize];
+        let mp = add_mouthparts(&mut mesh, &mut tags, &lip_line, upper_inner, d, scale);
+        let tongue_tip = tongue_tip(&mesh.positions, &tags.parts);
         mesh.uvs.clear();
-        let [left, right]: [Eye; 2] = eyes.try_into().expect("two eyes");
+        let Tags {
+            parts,
+            lip_side,
+            followers,
+        } = tags;
         Ok(Face {
             mesh,
             landmarks: d.landmarks.clone(),
@@ -285,6 +185,251 @@ impl Face {
             skin_bounds,
         })
     }
+}
+
+/// The per-vertex tags gathered while the preparation appends parts: each vertex's part and
+/// lip side, and the followers.
+struct Tags {
+    parts: Vec<Part>,
+    lip_side: Vec<f32>,
+    followers: Vec<Follower>,
+}
+
+impl Tags {
+    /// Every vertex so far is skin, with these lip sides.
+    fn skin(lip_side: Vec<f32>) -> Tags {
+        Tags {
+            parts: vec![Part::Skin; lip_side.len()],
+            lip_side,
+            followers: Vec::new(),
+        }
+    }
+}
+
+/// The vertex of a landmark the preparation needs.
+fn landmark(d: &FaceDescription, name: &str) -> Result<u32, FaceError> {
+    d.landmark(name)
+        .ok_or_else(|| FaceError::Landmark(name.to_string()))
+}
+
+/// A contour of the description (every required one is there once it is parsed).
+fn contour<'a>(d: &'a FaceDescription, name: &str) -> &'a [u32] {
+    &d.contours[name]
+}
+
+/// The face's size: its chin-to-forehead_top height and that height's ratio to the
+/// reference height (the scale of every reference length).
+fn face_size(mesh: &TriMesh, d: &FaceDescription) -> Result<(f32, f32), FaceError> {
+    let height = (mesh.positions[landmark(d, "forehead_top")? as usize]
+        - mesh.positions[landmark(d, "chin")? as usize])
+        .length();
+    Ok((height, height / REFERENCE_HEIGHT))
+}
+
+/// Makes every triangle skin and cuts the mouth and both eyes open along their contours.
+fn cut_openings(mesh: &mut TriMesh, d: &FaceDescription) {
+    mesh.materials = vec![Material::Skin; mesh.triangles.len()];
+    for (u, l) in opening_pairs() {
+        openings::cut_opening(mesh, contour(d, u), contour(d, l));
+    }
+}
+
+/// Marks as lips the triangles between the inner and the outer lip contours.
+fn mark_lips(mesh: &mut TriMesh, d: &FaceDescription) {
+    let mut inner: Vec<u32> = contour(d, "inner_lip_upper").to_vec();
+    inner.extend(contour(d, "inner_lip_lower"));
+    openings::mark_lips(
+        mesh,
+        &inner,
+        contour(d, "outer_lip_upper"),
+        contour(d, "outer_lip_lower"),
+    );
+}
+
+/// Loop-subdivides `steps` times; landmark and contour vertex ids stay valid.
+fn subdivide(mut mesh: TriMesh, steps: u32) -> TriMesh {
+    for _ in 0..steps {
+        mesh = crate::subdivide::loop_subdivide(&mesh);
+    }
+    mesh
+}
+
+/// Finds the mouth and the two eye openings (left, right) on the subdivided mesh.
+fn find_openings(
+    mesh: &TriMesh,
+    d: &FaceDescription,
+) -> Result<(Opening, [Opening; 2]), FaceError> {
+    let mouth = find_opening(mesh, d, "inner_lip_upper", "inner_lip_lower")?;
+    let eye_l = find_opening(mesh, d, "eye_left_upper", "eye_left_lower")?;
+    let eye_r = find_opening(mesh, d, "eye_right_upper", "eye_right_lower")?;
+    Ok((mouth, [eye_l, eye_r]))
+}
+
+/// Finds the boundary loop through the corners and middle of contour `u` whose other chain
+/// passes through the middle of contour `l`.
+fn find_opening(
+    mesh: &TriMesh,
+    d: &FaceDescription,
+    u: &str,
+    l: &str,
+) -> Result<Opening, FaceError> {
+    let (uc, lc) = (contour(d, u), contour(d, l));
+    openings::find_opening(
+        &mesh.triangles,
+        uc[0],
+        *uc.last().unwrap(),
+        uc[uc.len() / 2],
+    )
+    .filter(|o| o.lower.contains(&lc[lc.len() / 2]))
+    .ok_or_else(|| FaceError::OpeningNotFound(u.to_string(), l.to_string()))
+}
+
+/// The lip line of the unsealed rest face, from the inner lips' height profiles.
+fn trace_lip_line(positions: &[Vec3], mouth: &Opening) -> LipLine {
+    LipLine {
+        upper: openings::Profile::of(positions, &mouth.upper, |p| p.y),
+        lower: openings::Profile::of(positions, &mouth.lower, |p| p.y),
+    }
+}
+
+/// Every vertex's rest height above the lip line, with the inner lips kept on their own
+/// side (at least `1e-4 * scale` from the line) and the mouth corners on it.
+fn lip_sides(positions: &[Vec3], mouth: &Opening, lip_line: &LipLine, scale: f32) -> Vec<f32> {
+    let eps = 1e-4 * scale;
+    let mut lip_side: Vec<f32> = positions
+        .iter()
+        .map(|p| lip_line.height_above(*p))
+        .collect();
+    let corners = [mouth.upper[0], *mouth.upper.last().unwrap()];
+    for &v in &mouth.upper {
+        if !corners.contains(&v) {
+            lip_side[v as usize] = lip_side[v as usize].max(eps);
+        }
+    }
+    for &v in &mouth.lower {
+        if !corners.contains(&v) {
+            lip_side[v as usize] = lip_side[v as usize].min(-eps);
+        }
+    }
+    for &v in &corners {
+        lip_side[v as usize] = 0.0;
+    }
+    lip_side
+}
+
+/// Seals the lips so the neutral mouth is closed (every vertex so far is skin).
+fn seal(
+    positions: &mut [Vec3],
+    lip_side: &[f32],
+    lip_line: &LipLine,
+    d: &FaceDescription,
+    scale: f32,
+) {
+    let skin = vec![true; positions.len()];
+    openings::seal_lips(
+        positions,
+        &skin,
+        lip_side,
+        lip_line,
+        d.preparation.seal_reach * scale,
+        0.025 * scale,
+    );
+}
+
+/// Appends the cavity behind the lips: attached vertices following the lips and the jaw.
+fn add_cavity(
+    mesh: &mut TriMesh,
+    tags: &mut Tags,
+    opening: &Opening,
+    lip_line: &LipLine,
+    d: &FaceDescription,
+    scale: f32,
+) {
+    // its triangles use global ids
+    let first = mesh.positions.len() as u32;
+    let (cav, cav_followers, cav_sides) = mouth::cavity(
+        &mesh.positions,
+        opening,
+        lip_line,
+        &tags.lip_side,
+        &d.preparation.mouth,
+        scale,
+        first,
+    );
+    push_attached(mesh, cav);
+    tags.parts.resize(mesh.positions.len(), Part::Attached);
+    tags.lip_side.extend(cav_sides);
+    tags.followers.extend(cav_followers);
+}
+
+/// Appends one eye behind its lid opening: the skirt (attached to the lid margin, on its
+/// lip side), then the eyeball tagged `part`.
+fn add_eye(
+    mesh: &mut TriMesh,
+    tags: &mut Tags,
+    opening: Opening,
+    part: Part,
+    d: &FaceDescription,
+    scale: f32,
+) -> Eye {
+    let p = &d.preparation.eyes;
+    let centre = eyes::eye_centre(&mesh.positions, &opening, p, scale);
+    let first = mesh.positions.len() as u32;
+    let (parts_mesh, eye_followers) =
+        eyes::eye_parts(&mesh.positions, &opening, centre, p, scale, first);
+    let skirt_len = eye_followers.len();
+    push_attached(mesh, parts_mesh);
+    // the skirt's vertices come first, one per follower
+    for f in &eye_followers {
+        tags.parts.push(Part::Attached);
+        tags.lip_side.push(tags.lip_side[f.parent as usize]);
+    }
+    tags.parts.resize(mesh.positions.len(), part);
+    tags.lip_side.resize(mesh.positions.len(), 0.0);
+    tags.followers.extend(eye_followers);
+    Eye {
+        centre,
+        radius: p.radius * scale,
+        opening,
+        eyeball_start: first + skirt_len as u32,
+        eyeball_end: mesh.positions.len() as u32,
+    }
+}
+
+/// Appends the upper teeth, the lower teeth and the tongue, placed behind the closed lips.
+fn add_mouthparts(
+    mesh: &mut TriMesh,
+    tags: &mut Tags,
+    lip_line: &LipLine,
+    upper_inner: Vec3,
+    d: &FaceDescription,
+    scale: f32,
+) -> mouth::Mouthparts {
+    let mp = mouth::mouthparts(
+        lip_line,
+        upper_inner,
+        &d.preparation.teeth,
+        &d.preparation.tongue,
+        scale,
+    );
+    for (m, part) in [
+        (&mp.upper_teeth, Part::UpperTeeth),
+        (&mp.lower_teeth, Part::LowerTeeth),
+        (&mp.tongue, Part::Tongue),
+    ] {
+        mesh.append(m);
+        tags.parts.resize(mesh.positions.len(), part);
+        tags.lip_side.resize(mesh.positions.len(), 0.0);
+    }
+    mp
+}
+
+/// The tongue's front-most vertex, its tip.
+fn tongue_tip(positions: &[Vec3], parts: &[Part]) -> u32 {
+    (0..positions.len())
+        .filter(|&i| parts[i] == Part::Tongue)
+        .max_by(|&a, &b| positions[a].z.total_cmp(&positions[b].z))
+        .expect("tongue has vertices") as u32
 }
 
 /// Append a mesh whose triangles already use global vertex ids.

@@ -1,5 +1,10 @@
 //! Inside the mouth: the cavity behind the lips, the upper teeth (fixed to the skull), the
 //! lower teeth and the tongue (carried by the jaw).
+//!
+//! Contract: takes the mouth opening, the lip line and the preparation's parameters of the
+//! face being prepared and gives the cavity (with its followers and lip sides) and the
+//! teeth, gums and tongue meshes with the incisal edges and the tongue's rest shape. It
+//! knows no muscle, jaw angle or tongue control.
 
 use super::openings::{LipLine, Opening};
 use super::shapes::superellipsoid;
@@ -250,13 +255,19 @@ fn dentition(
     out
 }
 
+/// The parts inside the mouth, placed behind the closed lips.
 pub struct Mouthparts {
+    /// The upper teeth and gums (fixed to the skull).
     pub upper_teeth: TriMesh,
+    /// The lower teeth and gums (carried by the jaw).
     pub lower_teeth: TriMesh,
+    /// The tongue.
     pub tongue: TriMesh,
     /// Height of the upper incisors' edge and the front of the upper arch on the midline.
     pub upper_edge: Vec3,
+    /// The same for the lower incisors and arch.
     pub lower_edge: Vec3,
+    /// The tongue at rest, for its controls.
     pub tongue_shape: TongueShape,
 }
 
@@ -264,8 +275,11 @@ pub struct Mouthparts {
 /// -z, half width, and the midline x.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TongueShape {
+    /// The tip: the front-most point of the tongue's top, on the midline (its x).
     pub tip: Vec3,
+    /// Length from the tip back to the root.
     pub length: f32,
+    /// Half width.
     pub half_width: f32,
 }
 

@@ -1,6 +1,11 @@
 //! The face's openings: cutting the mouth and eyes open, finding their upper and lower
 //! chains on the prepared mesh, the lip line (the trimming surface through it) and sealing
 //! the lips so the neutral mouth is closed.
+//!
+//! Contract: takes a mesh (or its triangles and positions) and vertex chains given by the
+//! face description, and gives the cut mesh, the lip triangles marked, the openings' chains
+//! on the prepared mesh, the lip line and the sealed positions. It knows no muscle, part
+//! inside the mouth or landmark name.
 
 use crate::mesh::{Material, TriMesh};
 use glam::Vec3;
@@ -10,7 +15,9 @@ use std::collections::{HashMap, HashSet};
 /// corner to the second (the corners are shared).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Opening {
+    /// The upper chain (upper lip, upper lid).
     pub upper: Vec<u32>,
+    /// The lower chain.
     pub lower: Vec<u32>,
 }
 
@@ -155,11 +162,14 @@ pub fn find_opening(
 /// A chain sampled as y over x (sorted by x), linearly interpolated, clamped at the ends.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Profile {
+    /// The chain's x values, increasing.
     pub xs: Vec<f32>,
+    /// The sampled value at each x.
     pub ys: Vec<f32>,
 }
 
 impl Profile {
+    /// Sample `value` of each vertex of `chain` over its x.
     pub fn of(positions: &[Vec3], chain: &[u32], value: impl Fn(Vec3) -> f32) -> Profile {
         let mut pts: Vec<(f32, f32)> = chain
             .iter()
@@ -171,6 +181,7 @@ impl Profile {
             ys: pts.iter().map(|p| p.1).collect(),
         }
     }
+    /// The value at `x`, interpolated (clamped beyond the ends).
     pub fn at(&self, x: f32) -> f32 {
         let n = self.xs.len();
         if x <= self.xs[0] {
@@ -184,6 +195,7 @@ impl Profile {
         let t = if x1 > x0 { (x - x0) / (x1 - x0) } else { 0.0 };
         self.ys[i - 1] + (self.ys[i] - self.ys[i - 1]) * t
     }
+    /// The first and last x.
     pub fn x_range(&self) -> (f32, f32) {
         (self.xs[0], *self.xs.last().unwrap())
     }
@@ -194,11 +206,14 @@ impl Profile {
 /// swept along depth: a point is above the lips when its height exceeds the line's at its x.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LipLine {
+    /// Height of the upper inner lip over x.
     pub upper: Profile,
+    /// Height of the lower inner lip over x.
     pub lower: Profile,
 }
 
 impl LipLine {
+    /// The lip line's height at x.
     pub fn y_at(&self, x: f32) -> f32 {
         0.5 * (self.upper.at(x) + self.lower.at(x))
     }
@@ -224,10 +239,12 @@ impl LipLine {
     pub fn height_above(&self, p: Vec3) -> f32 {
         p.y - self.y_at(p.x)
     }
+    /// Half the distance between the mouth corners.
     pub fn half_width(&self) -> f32 {
         let (lo, hi) = self.upper.x_range();
         0.5 * (hi - lo)
     }
+    /// The x midway between the mouth corners.
     pub fn centre_x(&self) -> f32 {
         let (lo, hi) = self.upper.x_range();
         0.5 * (hi + lo)

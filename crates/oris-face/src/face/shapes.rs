@@ -1,5 +1,8 @@
 //! Closed shapes for the parts inside the face: latitude-longitude meshes with single pole
 //! vertices, superellipsoids (teeth, gums, tongue) and banded spheres (eyeballs).
+//!
+//! Contract: takes a centre, a frame, sizes and a tessellation and gives a closed mesh with
+//! outward triangles and a material per triangle. It knows no face, landmark or muscle.
 
 use crate::description::Tessellation;
 use crate::mesh::{Material, TriMesh};

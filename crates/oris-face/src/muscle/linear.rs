@@ -19,13 +19,19 @@
 //! angular factor the paper prints `a = cos(alpha)`, which is not zero at the zone edge
 //! unless the zone is 90 degrees; scaling the angle by `pi/2 / zone` keeps its shape and
 //! makes the edge of the zone the edge of the effect, as section 2.1.1 describes.
+//!
+//! Contract: takes a muscle placed in face units, a rest vertex and a contraction, and gives
+//! the vertex's weight and displacement. It knows no face, landmark, lip side or rig file.
 
 use glam::Vec3;
 use std::f32::consts::FRAC_PI_2;
 
+/// A linear muscle placed on a face (face units).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LinearMuscle {
+    /// Where the muscle attaches to bone, `v1`: vertices move toward it.
     pub attachment: Vec3,
+    /// Where it inserts into the skin, `v2`: the vertex there moves most.
     pub insertion: Vec3,
     /// Half-angle of the cone of effect at the attachment, radians.
     pub zone: f32,
@@ -38,6 +44,7 @@ pub struct LinearMuscle {
 }
 
 impl LinearMuscle {
+    /// Distance from the attachment to the insertion.
     pub fn length(&self) -> f32 {
         (self.insertion - self.attachment).length()
     }

@@ -35,6 +35,7 @@ impl LipSide {
             LipSide::Both => true,
         }
     }
+    /// The name rig files use: "upper", "lower" or "both".
     pub fn name(self) -> &'static str {
         match self {
             LipSide::Upper => "upper",

@@ -18,17 +18,25 @@
 //! peak (f*g <= 1/4). Protrusion uses the inverse of the coefficient as the paper says: it is
 //! largest where `d` is smallest, at the centre (the shielded lips still pucker), and `T(f)`
 //! (a smoothstep over the outer 30% of `f`) takes it to zero on the ellipsoid's surface.
+//!
+//! Contract: takes a sphincter placed in face units, a rest vertex and a contraction, and
+//! gives the vertex's coefficients and displacement. It knows no face, landmark or rig file.
 
 use super::smoothstep;
 use glam::Vec3;
 
+/// A sphincter muscle placed on a face (face units).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sphincter {
+    /// Centre of the ring's ellipsoid, `c`: the lips are drawn toward it.
     pub centre: Vec3,
     /// Semi-axes (lx across, ly up, lz depth).
     pub semi_axes: Vec3,
+    /// Width of the ramp beyond the shielded centre, as a fraction of `ly`.
     pub shield_ramp: f32,
+    /// Peak pull toward the centre at full contraction, `m`.
     pub max_displacement: f32,
+    /// Forward travel at the centre at full contraction, `q`.
     pub max_protrusion: f32,
     /// Unit direction of protrusion (out of the face).
     pub forward: Vec3,
@@ -55,6 +63,7 @@ impl Sphincter {
         (d, protrusion)
     }
 
+    /// Displacement of rest vertex `p` at contraction `k`.
     pub fn displacement(&self, p: Vec3, k: f32) -> Vec3 {
         let (d, q) = self.coefficients(p);
         if d == 0.0 && q == 0.0 {

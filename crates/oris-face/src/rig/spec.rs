@@ -1,0 +1,264 @@
+//! The rig file as written: its TOML entries, before they meet a face.
+//!
+//! Contract: takes the text of a rig file and gives a [`RigSpec`] (one entry per control or
+//! symmetric pair, points as landmark names with offsets in reference centimetres), or a
+//! [`RigError`] naming the file, the line and the reason. It checks syntax and field types
+//! only: values are checked when the spec is bound. It also mirrors a symmetric entry's names
+//! and points to the right side, by name. It must not know faces, vertices or meshes:
+//! landmarks stay names here.
+
+use super::RigError;
+use crate::curve::{side_stem, twin_name, Side};
+use crate::datafile::toml_message;
+use crate::muscle::LipSide;
+use crate::tongue::TongueAction;
+use serde::Deserialize;
+
+/// A point on the face: a landmark, the mean of several, plus an offset.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum PointSpec {
+    /// Exactly at the landmark of this name.
+    Landmark(String),
+    /// The mean of the named landmarks (`between`, then `at`), plus an offset.
+    Full {
+        /// A landmark, averaged with those of `between`.
+        #[serde(default)]
+        at: Option<String>,
+        /// Landmarks whose mean is the point (with `at`, if given).
+        #[serde(default)]
+        between: Vec<String>,
+        /// Offset from that mean, reference cm (+x the subject's left, +y up, +z out of the
+        /// face).
+        #[serde(default)]
+        offset: [f32; 3],
+    },
+}
+
+/// A linear muscle (`[[linear]]`, Edge & Maddock equation 1): pulls the skin around its
+/// insertion toward its attachment to bone.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinearSpec {
+    /// The control's name; a symmetric entry's ends in `_left`.
+    pub name: String,
+    /// Written for the subject's left side; the right-side mirror is made too.
+    #[serde(default)]
+    pub symmetric: bool,
+    /// Where the muscle attaches to bone (`v1`).
+    pub attachment: PointSpec,
+    /// Where it inserts into the skin (`v2`), the point that moves most.
+    pub insertion: PointSpec,
+    /// Half-angle of the cone of effect at the attachment, degrees (below 180).
+    pub zone_deg: f32,
+    /// Rs and Rf as multiples of the muscle's length: start of the radial fall-off (1 by
+    /// default, the insertion)...
+    #[serde(default = "one")]
+    pub falloff_start: f32,
+    /// ...and its end, where the effect reaches zero.
+    pub falloff_end: f32,
+    /// Travel of the insertion at full contraction, reference cm.
+    pub max_displacement: f32,
+    /// Largest contraction, in (0, 1], when postures are summed (1 by default).
+    #[serde(default = "one")]
+    pub clamp: f32,
+    /// Which side of the lip line the muscle moves.
+    pub lips: LipSide,
+    /// What the muscle does, in words.
+    pub does: String,
+}
+
+/// The sphincter (`[sphincter]`, Edge & Maddock equation 2): the orbicularis oris, a ring
+/// that draws the lips toward its centre and pushes them forward.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SphincterSpec {
+    /// The control's name.
+    pub name: String,
+    /// Centre of the ellipsoid of effect.
+    pub centre: PointSpec,
+    /// Semi-axes of the ellipsoid (across, up, depth), reference cm; the up one bounds the
+    /// shielded centre.
+    pub semi_axes: [f32; 3],
+    /// Width of the smooth ramp beyond the shielded centre, as a fraction of the up semi-axis.
+    pub shield_ramp: f32,
+    /// Peak pull toward the centre at full contraction, reference cm.
+    pub max_displacement: f32,
+    /// Forward travel at the centre at full contraction, reference cm.
+    pub max_protrusion: f32,
+    /// Largest contraction, in (0, 1], when postures are summed (1 by default).
+    #[serde(default = "one")]
+    pub clamp: f32,
+    /// What the muscle does, in words.
+    pub does: String,
+}
+
+/// The jaw (`[jaw]`, Edge & Maddock 2.1.4): the mandible turning about the axis through the
+/// jaw joints.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JawSpec {
+    /// The control's name.
+    pub name: String,
+    /// A point of the joint axis (the axis runs along x).
+    pub pivot: PointSpec,
+    /// Opening angle at full value, degrees (at most 45).
+    pub max_angle_deg: f32,
+    /// Largest value, in (0, 1], when postures are summed (1 by default).
+    #[serde(default = "one")]
+    pub clamp: f32,
+    /// Half-height of the smooth band beyond the mouth corners where the cheek stretches,
+    /// reference cm.
+    pub cheek_band: f32,
+    /// Jaw weight of lateral skin relative to the lower lip's centre, 0..1.
+    pub lateral_weight: f32,
+    /// Distance from the midline at which `lateral_weight` is reached, reference cm.
+    pub lateral_falloff: f32,
+    /// What the jaw does, in words.
+    pub does: String,
+}
+
+/// An eyelid (`[[eyelid]]`): a lid turning about its eyeball's centre.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EyelidSpec {
+    /// The control's name; a symmetric entry's ends in `_left`.
+    pub name: String,
+    /// Written for the left eye; the right eye's lid is made too.
+    #[serde(default)]
+    pub symmetric: bool,
+    /// "left" or "right" (the subject's).
+    pub eye: String,
+    /// "upper" or "lower".
+    pub lid: String,
+    /// Elevation band over which the lid's weight falls from the margin, degrees.
+    pub band_deg: f32,
+    /// Upper lid: raise angle at +1, degrees.
+    #[serde(default)]
+    pub max_raise_deg: f32,
+    /// Lower lid: fraction of the opening closed at +1 (clamped to 0..1).
+    #[serde(default)]
+    pub raise_fraction: f32,
+    /// What the lid does, in words.
+    pub does: String,
+}
+
+/// A tongue control (`[[tongue]]`): one movement of the tongue, which the jaw carries.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TongueSpec {
+    /// The control's name.
+    pub name: String,
+    /// Which movement.
+    pub action: TongueAction,
+    /// Travel at value 1 (reference cm).
+    pub max: f32,
+    /// What the movement does, in words.
+    pub does: String,
+}
+
+/// Gaze (`[gaze]`): how far both eyeballs turn.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GazeSpec {
+    /// Turn toward the subject's left at `gaze_yaw` = 1, degrees.
+    pub max_yaw_deg: f32,
+    /// Turn up at `gaze_pitch` = 1, degrees.
+    pub max_pitch_deg: f32,
+}
+
+/// A whole rig file as written: every control placed by landmark names.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigSpec {
+    /// The linear muscles, in file order.
+    pub linear: Vec<LinearSpec>,
+    /// The orbicularis oris.
+    pub sphincter: SphincterSpec,
+    /// The jaw.
+    pub jaw: JawSpec,
+    /// The eyelids (none when absent).
+    #[serde(default)]
+    pub eyelid: Vec<EyelidSpec>,
+    /// The eyeballs' gaze.
+    pub gaze: GazeSpec,
+    /// The tongue controls (none when absent).
+    #[serde(default)]
+    pub tongue: Vec<TongueSpec>,
+}
+
+fn one() -> f32 {
+    1.0
+}
+
+impl RigSpec {
+    /// Read a rig file's text; a syntax or type error names `source_name`, the line and the
+    /// reason.
+    pub fn parse(text: &str, source_name: &str) -> Result<RigSpec, RigError> {
+        let spec: RigSpec = toml::from_str(text).map_err(|e| RigError::Syntax {
+            source_name: source_name.to_string(),
+            message: toml_message(text, &e),
+        })?;
+        Ok(spec)
+    }
+}
+
+/// Whether `name` is written for the subject's left side (ends in `_left`).
+pub(super) fn is_left(name: &str) -> bool {
+    matches!(side_stem(name), Some((_, Side::Left)))
+}
+
+/// The right-side twin of a name in a symmetric entry (`x_left` -> `x_right`); names
+/// without a left side (midline landmarks such as `nasion`, or `_right` ones) are kept.
+///
+/// This was `s.replace("_left", "_right")`, which rewrites every occurrence. The two agree
+/// on every name in `assets/rigs/default.toml` and the default face description (all end in
+/// their side, at most once); they differ only for a name with `_left` inside it
+/// (`a_left_b`), which `replace` rewrote and this keeps.
+pub(super) fn mirror_name(s: &str) -> String {
+    match side_stem(s) {
+        Some((_, Side::Left)) => twin_name(s).expect("a left name has a twin"),
+        _ => s.to_string(),
+    }
+}
+
+impl PointSpec {
+    /// The same point on the other side: landmark names mirrored, the x offset negated.
+    pub(super) fn mirrored(&self) -> PointSpec {
+        match self {
+            PointSpec::Landmark(n) => PointSpec::Landmark(mirror_name(n)),
+            PointSpec::Full {
+                at,
+                between,
+                offset,
+            } => PointSpec::Full {
+                at: at.as_deref().map(mirror_name),
+                between: between.iter().map(|n| mirror_name(n)).collect(),
+                offset: [-offset[0], offset[1], offset[2]],
+            },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mirrors_left_names_only() {
+        assert_eq!(mirror_name("zygoma_left"), "zygoma_right");
+        assert_eq!(mirror_name("nasion"), "nasion");
+        assert_eq!(mirror_name("ear_right"), "ear_right");
+        assert!(is_left("upper_lid_left") && !is_left("jaw") && !is_left("x_right"));
+        // every name of the default rig mirrors as `replace` did
+        let names = crate::rig::DEFAULT_RIG
+            .split('"')
+            .skip(1)
+            .step_by(2)
+            .filter(|n| !n.contains(' '));
+        let description = crate::description::FaceDescription::canonical();
+        for n in names.chain(description.landmarks.keys().map(|n| n.as_str())) {
+            assert_eq!(mirror_name(n), n.replace("_left", "_right"), "{n}");
+        }
+    }
+}
