@@ -1,4 +1,8 @@
 //! The one error type of the crate.
+//!
+//! Contract: every fallible function of oris-media returns [`MediaError`]; each variant
+//! that concerns a file carries its path, and the message names the file, what was being
+//! done and why it failed.
 
 use std::path::PathBuf;
 

@@ -14,7 +14,6 @@
 //! caller decides which frames to push and when to fall back.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
-
 mod audio;
 mod error;
 mod probe;

@@ -1,4 +1,7 @@
 //! What `ffprobe` says about a media file, parsed from its JSON output.
+//!
+//! Contract: runs the `ffprobe` found by [`crate::tools`] on one file and gives its
+//! container and streams ([`Probe`]) as plain values; it never decodes media itself.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -1,4 +1,7 @@
 //! Finding the `ffmpeg` and `ffprobe` programs at run time (nothing is linked).
+//!
+//! Contract: from the environment (`ORIS_FFMPEG`, `ORIS_FFPROBE`) and `PATH`, give the
+//! executable to run, or nothing; it never runs them.
 
 use std::path::{Path, PathBuf};
 

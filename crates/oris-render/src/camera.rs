@@ -1,5 +1,9 @@
 //! Pinhole cameras and the three standard views of a face.
 //!
+//! Contract: a [`Camera`] is eye, target, up vector and vertical field of view
+//! in world units; [`Camera::preset`] frames a given box from a [`View`]. This
+//! module only places the camera: projection and clipping are the renderer's.
+//!
 //! Conventions (oris-wide): centimetres; the face looks down +z toward the
 //! viewer, y is up, x is to the viewer's right (the subject's left).
 
@@ -18,12 +22,16 @@ use std::str::FromStr;
 ///   pointing to the image's left.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum View {
+    /// Straight on, from +z ("front").
     Front,
+    /// Yawed 35 degrees toward the subject's left ("three-quarter").
     ThreeQuarter,
+    /// Yawed 90 degrees: the subject's left side ("profile").
     Profile,
 }
 
 impl View {
+    /// Every view: front, three-quarter, profile.
     pub const ALL: [View; 3] = [View::Front, View::ThreeQuarter, View::Profile];
     /// Yaw of the three-quarter view, toward +x (the subject's left).
     pub const THREE_QUARTER_YAW_DEG: f32 = 35.0;
@@ -56,6 +64,7 @@ impl fmt::Display for View {
 /// A view name that is not one of [`View::ALL`].
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ParseViewError {
+    /// The text given, untrimmed.
     pub given: String,
 }
 
@@ -94,9 +103,15 @@ impl FromStr for View {
 /// image aspect ratio.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
+    /// Centre of projection, world coordinates (cm).
     pub eye: Vec3,
+    /// The point the camera looks at (cm); it projects to the image centre.
     pub target: Vec3,
+    /// Approximate up direction; only its component orthogonal to the view axis
+    /// counts (it need not be unit length). Parallel to the view axis, +y or +z
+    /// is used instead.
     pub up: Vec3,
+    /// Vertical field of view in degrees, clamped to 1..=170 when rendering.
     pub fov_y_deg: f32,
 }
 

@@ -23,6 +23,7 @@
 //! Conventions: the face looks down +z toward the viewer, y is up, x is to the
 //! viewer's right. Lights are attached to the camera (see [`shade`]).
 
+#![warn(missing_docs)]
 mod adaptive;
 pub mod camera;
 pub mod png;
@@ -47,7 +48,9 @@ use shade::{Encoder, Prepared};
 /// Image size, anti-aliasing, background and materials.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderOptions {
+    /// Image width in pixels (0 gives an empty image).
     pub width: u32,
+    /// Image height in pixels (0 gives an empty image).
     pub height: u32,
     /// Samples per pixel along each axis (1 = none; 3 = 9 samples a pixel),
     /// taken in the pixels on a discontinuity (see [`render`]). 0 is treated as
@@ -55,6 +58,7 @@ pub struct RenderOptions {
     pub supersample: u32,
     /// sRGB background colour.
     pub background: [u8; 3],
+    /// The look of each material; the back side of any triangle uses the `Cavity` look.
     pub palette: Palette,
 }
 

@@ -1,4 +1,7 @@
 //! Atomic PNG output: a reader never sees a half-written file.
+//!
+//! Contract: takes an 8-bit RGB image and a path, and either replaces the file at that
+//! path with the complete PNG or leaves it untouched and returns a [`WritePngError`].
 
 use image::codecs::png::PngEncoder;
 use image::{ExtendedColorType, ImageEncoder, RgbImage};
@@ -10,11 +13,21 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// Why [`write_png_atomic`] failed; names the final path.
 #[derive(Debug, thiserror::Error)]
 pub enum WritePngError {
+    /// Creating, writing, syncing or renaming the file failed (also: `path` has no file
+    /// name).
     #[error("cannot write {}: {source}", path.display())]
-    Io { path: PathBuf, source: io::Error },
+    Io {
+        /// The path that was to be written (not the temporary file).
+        path: PathBuf,
+        /// The operating system's error.
+        source: io::Error,
+    },
+    /// The PNG encoder refused the image.
     #[error("cannot encode PNG for {}: {source}", path.display())]
     Encode {
+        /// The path that was to be written.
         path: PathBuf,
+        /// The encoder's error.
         source: image::ImageError,
     },
 }

@@ -21,11 +21,15 @@ pub struct Look {
     pub specular: f32,
     /// Blinn-Phong exponent (higher = tighter highlight).
     pub shininess: f32,
-    /// How much the lights act on it: 1 = fully lit, 0 = flat base colour.
+    /// How much the lights act on it: 1 = fully lit, 0 = flat base colour (clamped to
+    /// 0..=1 when rendering).
     pub lighting: f32,
 }
 
 impl Look {
+    /// A fully lit look (`lighting` 1) with base colour `base` (sRGB), highlight strength
+    /// `specular` (0 = matte; negative counts as 0) and Blinn-Phong exponent `shininess`
+    /// (at least 1).
     pub const fn new(base: [u8; 3], specular: f32, shininess: f32) -> Look {
         Look {
             base,
@@ -68,14 +72,17 @@ impl Default for Palette {
 }
 
 impl Palette {
+    /// The look of material `m`.
     pub fn look(&self, m: Material) -> Look {
         self.looks[m as usize]
     }
 
+    /// Replace the look of material `m`.
     pub fn set(&mut self, m: Material, look: Look) {
         self.looks[m as usize] = look;
     }
 
+    /// The palette with the look of `m` replaced (builder form of [`Palette::set`]).
     pub fn with(mut self, m: Material, look: Look) -> Palette {
         self.set(m, look);
         self

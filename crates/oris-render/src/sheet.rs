@@ -1,5 +1,8 @@
 //! Contact sheets: images in a grid with a label under each, and a title.
 //!
+//! Contract: takes finished images and their labels, gives one new image; it knows
+//! nothing of what the images show.
+//!
 //! Text is the public-domain 8x8 bitmap font of `font8x8`, drawn at 2x
 //! (16 px per character) in dark grey on a light background. Labels are
 //! expected to be ASCII; anything the font lacks is drawn as '?'. A label too

@@ -15,22 +15,36 @@ use oris_face::curve::{side_stem, twin_name};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
+/// The embedded FACS table (`assets/expressions/facs.toml`): action units as muscle
+/// activations of the default rig at AU intensity 1 (FACS level E), and the `unpaired`
+/// controls. Read by [`Expressions::embedded`].
 pub const FACS: &str = include_str!("../assets/expressions/facs.toml");
+/// The embedded emotions (`assets/expressions/emotions.toml`): Ekman & Friesen's EMFACS
+/// prototypes as AU strings at full intensity, plus optional direct `muscles`. Read by
+/// [`Expressions::embedded`] after [`FACS`].
 pub const EMOTIONS: &str = include_str!("../assets/expressions/emotions.toml");
 
 /// Named control values (side-less names mean both sides).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Posture {
+    /// Control name (or side-less stem) to activation, in the control's own units (a
+    /// muscle contraction, jaw opening or lid value; the rig's range applies only when
+    /// resolved by [`Posture::to_pose`]). A name missing here is 0.
     pub values: BTreeMap<String, f32>,
 }
 
+/// Why a FACS, emotion or viseme file could not be read: a TOML syntax error, or an
+/// entry that is invalid (both name the source).
 pub use crate::datafile::DataFileError as PostureError;
 
 impl Posture {
+    /// Add `value` to the entry `name` (created at 0 when absent); entries are summed,
+    /// never replaced.
     pub fn add(&mut self, name: &str, value: f32) {
         *self.values.entry(name.to_string()).or_insert(0.0) += value;
     }
 
+    /// Every value multiplied by `k` (an intensity, a weight, a glide fraction).
     pub fn scaled(&self, k: f32) -> Posture {
         Posture {
             values: self
@@ -41,13 +55,16 @@ impl Posture {
         }
     }
 
+    /// Add every entry of `other`, name by name (side-less and sided names are kept as
+    /// written, not expanded).
     pub fn add_posture(&mut self, other: &Posture) {
         for (n, v) in &other.values {
             self.add(n, *v);
         }
     }
 
-    /// The value for one control name, expanding side-less entries.
+    /// The value for one control name: its own entry plus, for a `_left`/`_right` control,
+    /// the entry of its side-less stem (0 when neither is present).
     pub fn value_for(&self, control: &str) -> f32 {
         let mut v = self.values.get(control).copied().unwrap_or(0.0);
         if let Some((stem, _)) = side_stem(control) {
@@ -133,26 +150,37 @@ struct EmotionFile {
     emotion: BTreeMap<String, EmotionSpec>,
 }
 
+/// One FACS action unit, as a posture of the rig's controls.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ActionUnit {
+    /// The FACS number (the `N` of `[au.N]` in the FACS file: 12 is the lip corner puller).
     pub code: u32,
+    /// The FACS name (`name`: "lip corner puller").
     pub name: String,
+    /// The activations at AU intensity 1, FACS level E (`muscles`; side-less names mean
+    /// both sides). An AU at intensity `i` scales them by `i`.
     pub posture: Posture,
 }
 
+/// One emotion: an AU combination (plus direct activations) at full intensity.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Emotion {
+    /// The emotion's name (the `N` of `[emotion.N]`: "happiness", "contempt").
     pub name: String,
     /// The AU string it was written with (empty when none).
     pub aus: String,
-    /// Full-intensity posture.
+    /// The posture at intensity 1: the AU string resolved against the FACS table, plus the
+    /// file's `muscles` added on top. [`Expressions::emotion`] scales it by the intensity.
     pub posture: Posture,
 }
 
 /// The FACS table and the emotions built on it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Expressions {
+    /// The action units by FACS number.
     pub aus: BTreeMap<u32, ActionUnit>,
+    /// The emotions by name; their postures were resolved against [`Expressions::aus`] as
+    /// it was when they were added.
     pub emotions: BTreeMap<String, Emotion>,
     /// Side-less control names that are not left/right pairs (a one-sided AU gives them half).
     pub unpaired: Vec<String>,
@@ -237,7 +265,10 @@ impl Expressions {
     }
 
     /// Parse an AU string: items "12", "12:0.6", "L14:0.8", "R12", separated by spaces,
-    /// commas or '+'; "AU" prefixes are allowed ("AU12:0.5").
+    /// commas or '+'; "AU" prefixes are allowed ("AU12:0.5"). The intensity (default 1)
+    /// must be 0..=1 and scales the unit's activations; the postures of all items are
+    /// summed. An `L`/`R` item moves only that side of each left/right pair, and gives a
+    /// control listed as `unpaired` (jaw, orbicularis oris, ...) half its value.
     pub fn parse_aus(&self, text: &str) -> Result<Posture, Error> {
         let mut out = Posture::default();
         for item in text

@@ -2,7 +2,9 @@
 //!
 //! Contract: take labelled intervals (seconds, any alphabet the phoneme layer knows) and give
 //! a sorted, gap-free list of [`Phone`]s over `0..duration`: a label that stands for several
-//! phonemes ("Y UW", "PT") is split into equal parts, empty labels and gaps are silence.
+//! phonemes ("Y UW", "PT") is split into equal parts; gaps are silence, and so are empty
+//! labels in the alphabets whose table maps `""` to silence (arpabet, ipa; in the others an
+//! empty label is an unknown symbol).
 //! Unknown symbols are errors that name the symbol and where it occurred. Nothing here
 //! knows about faces or frames.
 
@@ -11,25 +13,40 @@ use crate::phoneme::{Alphabet, Alphabets, Inventory, UnknownSymbol};
 /// One labelled interval of a transcription.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Label {
+    /// Start time in seconds.
     pub start: f64,
+    /// End time in seconds; a label ending at or before its start (or before the previous
+    /// label's end) is dropped.
     pub end: f64,
+    /// The label as written, in one alphabet: one symbol, several separated by whitespace
+    /// ("Y UW") or, where the alphabet allows it, a run of symbols ("PT", "ˈtʃiːz").
+    /// Surrounding whitespace is ignored; an empty label is silence where the alphabet says
+    /// so (arpabet, ipa).
     pub text: String,
     /// Where it came from, for error messages ("bobby.TextGrid:42").
     pub location: String,
 }
 
+/// One phoneme over an interval: the unit the timeline coarticulates. Phones from
+/// [`resolve_phones`] are sorted and gap-free (each starts where the previous ends), and
+/// consecutive silences are merged into one.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Phone {
+    /// Start time in seconds.
     pub start: f64,
+    /// End time in seconds (`>= start`).
     pub end: f64,
-    /// Inventory code ("iy", "_").
+    /// Canonical inventory code ("iy", "_" for silence, "pause"), never an alias.
     pub code: String,
 }
 
 impl Phone {
+    /// The middle of the phone in seconds: where its dominance peaks and, for a
+    /// monophthong, where the linear mode places its key posture.
     pub fn centre(&self) -> f64 {
         0.5 * (self.start + self.end)
     }
+    /// `end - start`, in seconds.
     pub fn duration(&self) -> f64 {
         self.end - self.start
     }
@@ -37,6 +54,12 @@ impl Phone {
 
 /// Resolve labels (in `alphabet`, or the detected one) into phones covering `0..duration`
 /// (`duration` None: up to the last label). Returns the phones and the alphabet used.
+///
+/// Labels are taken in order of start time; a label overlapping the previous one is cut to
+/// start where it ended. A label standing for several phonemes is split into equal parts;
+/// gaps before, between and after labels become silence (`_`). When no alphabet is given and
+/// none takes every label ([`Alphabets::detect`]), the labels are read as ARPAbet, so the
+/// error names the first label ARPAbet does not know, at its [`Label::location`].
 pub fn resolve_phones(
     labels: &[Label],
     alphabet: Option<Alphabet>,

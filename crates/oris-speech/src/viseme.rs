@@ -16,16 +16,28 @@ use crate::rig::Rig;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
+/// The embedded viseme table (`assets/visemes/dectalk.toml`): one `[viseme.<code>]` per
+/// DECtalk phoneme (silence, the 55 phonemes, pause). Read by [`Visemes::embedded`].
 pub const VISEMES: &str = include_str!("../assets/visemes/dectalk.toml");
+/// The embedded keep rules of the speech-aware blend (`assets/visemes/blend.toml`): one
+/// `[keep.<class>]` per keep class. Read by [`BlendRules::embedded`].
 pub const BLEND_RULES: &str = include_str!("../assets/visemes/blend.toml");
 
+/// The visible mouth posture of one phoneme: steady, or a glide from `start` to `end`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Viseme {
+    /// The DECtalk phoneme code it belongs to (the `<code>` of `[viseme.<code>]`: "iy",
+    /// "_", "pause").
     pub code: String,
-    /// The articulation a speech-aware blend protects (a key of the blend rules).
+    /// The keep class, i.e. the articulation a speech-aware blend protects against an
+    /// emotion (`keep`: "closure", "labiodental", "dental", "rounding", "open"; a key of the
+    /// blend rules). `None`: the viseme blends as in the paper.
     pub keep: Option<String>,
+    /// The posture (`muscles` in the file), or a diphthong's posture where the glide starts
+    /// (`start`). Speech-function values, side-less names meaning both sides.
     pub start: Posture,
-    /// For diphthongs: where the glide ends.
+    /// For diphthongs: where the glide ends (`end` in the file; a glide must give both
+    /// `start` and `end`, a steady viseme only `muscles`).
     pub end: Option<Posture>,
 }
 
@@ -42,6 +54,7 @@ impl Viseme {
             }
         }
     }
+    /// True for a diphthong's viseme (one with an `end` posture).
     pub fn is_glide(&self) -> bool {
         self.end.is_some()
     }
@@ -73,10 +86,13 @@ fn posture(m: BTreeMap<String, f32>) -> Posture {
 /// The viseme table, in file order.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Visemes {
+    /// The visemes in file order, one per code (a later file replaces an entry in place and
+    /// appends new codes).
     pub list: Vec<Viseme>,
 }
 
 impl Visemes {
+    /// The embedded DECtalk table ([`VISEMES`]).
     pub fn embedded() -> Visemes {
         let mut v = Visemes { list: Vec::new() };
         v.add(VISEMES, "<embedded dectalk.toml>")
@@ -84,11 +100,14 @@ impl Visemes {
         v
     }
 
+    /// The viseme of a phoneme code (exact code; aliases are not resolved here).
     pub fn get(&self, code: &str) -> Option<&Viseme> {
         self.list.iter().find(|v| v.code == code)
     }
 
-    /// Add or replace visemes from a file.
+    /// Add or replace visemes from a file of the format of [`VISEMES`]; `source` names it
+    /// in errors. Each entry gives either `muscles` or both `start` and `end`, and an
+    /// optional `keep`; names are checked against a rig later ([`Visemes::check`]).
     pub fn add(&mut self, text: &str, source: &str) -> Result<(), PostureError> {
         let f: VisemeFile = toml::from_str(text).map_err(|e| PostureError::Syntax {
             source_name: source.into(),
@@ -201,29 +220,48 @@ impl BoundVisemes {
     }
 }
 
+/// One keep class of the blend rules (`[keep.<class>]` in `blend.toml`): which controls the
+/// viseme's articulation protects from an emotion, and how. Control names without a side
+/// cover both sides; a control listed nowhere blends as in the paper ([`Treatment::Add`]).
+/// When a control is listed more than once, hold wins over scale, scale over floor.
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct KeepRule {
+    /// Controls whose viseme value wins (`hold`): `w_v * viseme + w_e * emotion * (1 - w_v)`,
+    /// at full viseme weight the viseme's value alone ([`Treatment::Hold`]).
     #[serde(default)]
     pub hold: Vec<String>,
+    /// Controls whose emotion contribution is scaled (`scale`, control -> `s`, 0..1): the
+    /// emotion is multiplied by `1 - w_v * (1 - s)`, so by `s` at full viseme weight
+    /// ([`Treatment::Scale`]; rounding resists spreading).
     #[serde(default)]
     pub scale: BTreeMap<String, f32>,
+    /// Controls where the larger of the weighted viseme and emotion values wins (`floor`):
+    /// the articulation is a floor the emotion may exceed ([`Treatment::Floor`]; an open
+    /// vowel still opens, no wider).
     #[serde(default)]
     pub floor: Vec<String>,
 }
 
+/// The speech-aware blend's rules as read from `blend.toml`, by name; [`KeepRules::compile`]
+/// turns them into per-control treatments for one rig.
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BlendRules {
+    /// The keep classes by name (`[keep.closure]`, `[keep.rounding]`, ...); a viseme's `keep`
+    /// must name one of them.
     pub keep: BTreeMap<String, KeepRule>,
 }
 
 impl BlendRules {
+    /// The embedded rules ([`BLEND_RULES`]).
     pub fn embedded() -> BlendRules {
         toml::from_str(BLEND_RULES).expect("embedded blend rules")
     }
 }
 
+/// How an emotion and a viseme combine, per control. Parsed from "weighted" or
+/// "speech-aware" (also "speech").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum BlendMode {
     /// Edge & Maddock's weighted parameter blending.

@@ -17,6 +17,7 @@
 //! [`write_audacity`]) produce text that this parser reads back to the same
 //! segments. See `README.md` for the formats and the native JSON/TOML format.
 
+#![warn(missing_docs)]
 mod audacity;
 mod ctm;
 mod detect;
@@ -85,12 +86,19 @@ pub enum TierKind {
 /// A named sequence of segments, in file order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tier {
+    /// The tier's name: as written in the file where the format names tiers (TextGrid,
+    /// native JSON/TOML), else the parser's ("phones", "words", "mouth_shapes", "labels",
+    /// "full_context").
     pub name: String,
+    /// What the labels are: fixed by the format's parser or declared in the file, or
+    /// guessed from the tier's name (TextGrid).
     pub kind: TierKind,
+    /// The segments in file order (starts non-decreasing; gaps and overlaps as written).
     pub segments: Vec<Segment>,
 }
 
 impl Tier {
+    /// An empty tier.
     pub fn new(name: impl Into<String>, kind: TierKind) -> Self {
         Tier {
             name: name.into(),
@@ -127,10 +135,13 @@ pub struct Transcript {
     pub format: Format,
     /// The phone alphabet the file declares (only the native format declares one).
     pub alphabet: Option<String>,
+    /// The tiers in file order (a TextGrid's tiers, or a parser's phone/word/mouth-shape
+    /// tiers).
     pub tiers: Vec<Tier>,
 }
 
 impl Transcript {
+    /// An empty transcript of `format`, with no alphabet.
     pub fn new(format: Format) -> Self {
         Transcript {
             format,
@@ -352,9 +363,11 @@ impl ParseOptions {
 /// Why a file could not be read: `source_name:line: reason`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct TranscriptError {
+    /// The name the caller gave [`parse`] (usually the file path).
     pub source_name: String,
     /// 1-based line, when the problem is at one.
     pub line: Option<usize>,
+    /// What is wrong, in a sentence.
     pub reason: String,
 }
 

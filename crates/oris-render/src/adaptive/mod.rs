@@ -234,6 +234,7 @@ pub struct Renderer {
 }
 
 impl Renderer {
+    /// A renderer with empty buffers; they grow to the first frame's size and are kept.
     pub fn new() -> Renderer {
         Renderer::default()
     }

@@ -1,5 +1,12 @@
 //! Phonetic alphabets: from the symbols of DECtalk, ARPAbet, IPA, (X-)SAMPA, TIMIT and the viseme
 //! sets of Rhubarb and Oculus to inventory codes.
+//!
+//! Contract: the alphabets file (`assets/phonemes/alphabets.toml`, or a user file of that
+//! format) is read once against an [`Inventory`] and every code it names is checked there;
+//! afterwards a label resolves to canonical inventory codes, or fails with an
+//! [`UnknownSymbol`] that names the label and the alphabet. A viseme set (Rhubarb, Oculus)
+//! maps each mouth shape to one representative phoneme. Nothing here knows about timing,
+//! faces or files on disk.
 
 use super::{Inventory, PhonemeClass, PhonemeFileError};
 use serde::Deserialize;
@@ -21,6 +28,7 @@ pub enum Alphabet {
     Arpabet,
     /// IPA symbols and strings ("tʃ", "ˈtʃiːz").
     Ipa,
+    /// X-SAMPA, the ASCII rendering of the whole IPA ("tS", "{", "@U", `r\`).
     Xsampa,
     /// SAMPA for English (Wells).
     Sampa,
@@ -111,7 +119,9 @@ impl std::str::FromStr for Alphabet {
 /// A symbol an alphabet does not know, with where it occurred when the caller said so.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct UnknownSymbol {
+    /// The label as given (the whole label, not just the part that failed).
     pub symbol: String,
+    /// The alphabet it was looked up in.
     pub alphabet: Alphabet,
     /// Where the symbol was found ("bobby_phones.TextGrid:42"), set with [`UnknownSymbol::at`].
     pub location: Option<String>,

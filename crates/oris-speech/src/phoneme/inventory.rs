@@ -1,4 +1,10 @@
 //! The phoneme inventory: DECtalk's phonemes with durations and visible articulation targets.
+//!
+//! Contract: reads an inventory file (`assets/phonemes/inventory.toml` or a user file of its
+//! format), checks it (unique codes, ranks in range, minimum <= inherent duration, an end
+//! target exactly for diphthongs, aliases naming real phonemes) and answers look-ups by code
+//! or alias. Targets are ranks, not millimetres or muscle values: mapping them to a face is
+//! for the viseme table.
 
 use super::PhonemeFileError;
 use serde::{Deserialize, Serialize};
@@ -17,6 +23,7 @@ named_enum! {
     /// What must touch for the phoneme to be seen (articulation.tsv `contact`).
     #[derive(Default)]
     pub enum Contact {
+        /// No contact is needed (the default; omitted in the file).
         #[default]
         None = "none",
         /// Both lips closed (p b m).
@@ -34,12 +41,21 @@ named_enum! {
 
 named_enum! {
     /// How strongly a phoneme holds its shape against its neighbours: `High` must be reached,
-    /// `Lowest` takes the neighbours' shape. Ordered: `Lowest < Low < Medium < High`.
+    /// `Lowest` takes the neighbours' shape. Ordered: `Lowest < Low < Medium < High`. The
+    /// coarticulation table (`[dominance]` in `coarticulation.toml`) gives each level its
+    /// dominance magnitude alpha, the peak of the phone's Cohen-Massaro dominance function.
     #[derive(PartialOrd, Ord)]
     pub enum Dominance {
+        /// Takes its neighbours' shape almost entirely (q, the glottal stop); embedded
+        /// alpha 0.05.
         Lowest = "lowest",
+        /// Reduced vowels and tongue consonants (ax, ix, ah, n, k, g, hx...); embedded
+        /// alpha 0.4.
         Low = "low",
+        /// Most vowels and t, d, l; embedded alpha 0.8.
         Medium = "medium",
+        /// Contacts and strong lip shapes (p b m, f v, th dh, s z sh zh ch jh, w, r, uw,
+        /// ow), silence and pause: must be reached; embedded alpha 1.0.
         High = "high",
     }
 }
@@ -47,8 +63,14 @@ named_enum! {
 named_enum! {
     /// Coarse class of a phoneme; a `Diphthong` is any phoneme with a glide (an end target).
     pub enum PhonemeClass {
+        /// A monophthong: one target (iy ih eh ae aa ah ao uh uw ax ix, and rr, the
+        /// r-coloured vowel of "anothER").
         Vowel = "vowel",
+        /// A vowel with a glide: a `start` and an `end` target (ey ay aw ow oy yu ir er ar
+        /// or ur).
         Diphthong = "diphthong",
+        /// Any consonant; syllabic el and en count as consonants. The only class that may
+        /// lack a target of its own.
         Consonant = "consonant",
         /// Silence `_` and `pause`.
         Silence = "silence",
@@ -59,13 +81,21 @@ named_enum! {
     /// The perceptual classes a..h of Table 2 of Edge & Maddock (2001):
     /// a) p b m  b) w  c) f v  d) ae eh ih  e) ow  f) r rx  g) ao  h) sh zh z.
     pub enum Table2Class {
+        /// a) bilabials p b m.
         A = "a",
+        /// b) w.
         B = "b",
+        /// c) labiodentals f v.
         C = "c",
+        /// d) front vowels ae eh ih.
         D = "d",
+        /// e) ow.
         E = "e",
+        /// f) r rx.
         F = "f",
+        /// g) ao.
         G = "g",
+        /// h) sibilants sh zh z.
         H = "h",
     }
 }
@@ -73,23 +103,41 @@ named_enum! {
 named_enum! {
     /// The visible tongue pose (articulation.tsv `tongue`).
     pub enum Tongue {
+        /// Lying in the floor of the mouth (silence, pause, p b m, f v, hx).
         Rest = "rest",
+        /// Body high and front (iy ih ix yx).
         FrontHigh = "front_high",
+        /// Body front, mid-high (ey).
         Front = "front",
+        /// Body front, mid (eh).
         FrontMid = "front_mid",
+        /// Body front, low (ae).
         FrontLow = "front_low",
+        /// Body low, central (the start of ay and aw).
         Low = "low",
+        /// Body low and back (aa ao).
         LowBack = "low_back",
+        /// Central, neutral (ah ax).
         Mid = "mid",
+        /// Body back, mid (ow oy).
         Back = "back",
+        /// Body high and back (uh uw w).
         BackHigh = "back_high",
+        /// Back raised against the soft palate (k g nx).
         BackUp = "back_up",
+        /// Bunched for r-colouring (r rr rx and the end of the r-coloured vowels).
         Bunched = "bunched",
+        /// Tip raised and visible behind the upper teeth (l el).
         TipUpVisible = "tip_up_visible",
+        /// Tip raised, body back: the dark l (lx).
         TipUpAndBack = "tip_up_and_back",
+        /// Tip on the alveolar ridge (t d n en s z ch jh dx tx).
         TipUpAlveolar = "tip_up_alveolar",
+        /// Tip against the back of the teeth (dz).
         TipAtTeeth = "tip_at_teeth",
+        /// Tip visible between the teeth (th dh).
         TipBetweenTeeth = "tip_between_teeth",
+        /// Blade raised behind the ridge (sh zh).
         BladeUp = "blade_up",
     }
 }
@@ -139,9 +187,14 @@ impl Articulation {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Durations {
+    /// Inherent duration in DECtalk 4.1, ms: the base that DECtalk's (Klatt-style) duration
+    /// rules scale toward the minimum.
     pub inherent_41: u16,
+    /// Minimum duration in DECtalk 4.1, ms (`<= inherent_41`).
     pub minimum_41: u16,
+    /// Inherent duration in DECtalk 4.3, ms.
     pub inherent_43: u16,
+    /// Minimum duration in DECtalk 4.3, ms (`<= inherent_43`).
     pub minimum_43: u16,
 }
 
@@ -154,7 +207,9 @@ pub struct Phoneme {
     pub ascky: Option<char>,
     /// DECtalk's example word, the phoneme in capitals ("bEAn").
     pub example: String,
+    /// Vowel, diphthong, consonant or silence (`class`).
     pub class: PhonemeClass,
+    /// DECtalk's inherent and minimum durations (`duration`).
     pub duration: Durations,
     /// The target (for a diphthong: where the glide starts). [`Articulation::RELAXED`] when
     /// `own_target` is false.
@@ -164,7 +219,10 @@ pub struct Phoneme {
     /// False when the phoneme has no visible shape of its own (q, the glottal stop: it takes its
     /// neighbours' shape).
     pub own_target: bool,
+    /// What must touch for the phoneme to be seen (`contact`; [`Contact::None`] when the
+    /// file omits it).
     pub contact: Contact,
+    /// How strongly it holds its shape against its neighbours (`dominance`).
     pub dominance: Dominance,
     /// Perceptual class of the paper's Table 2, where the phoneme has one.
     pub table2: Option<Table2Class>,
@@ -340,6 +398,7 @@ impl Inventory {
         self.phonemes.iter()
     }
 
+    /// The phonemes in file order, as a slice (index = [`Inventory::index_of`]).
     pub fn phonemes(&self) -> &[Phoneme] {
         &self.phonemes
     }
@@ -349,10 +408,12 @@ impl Inventory {
         self.aliases.iter().map(|(a, c)| (a.as_str(), c.as_str()))
     }
 
+    /// The number of phonemes (aliases not counted).
     pub fn len(&self) -> usize {
         self.phonemes.len()
     }
 
+    /// True when the inventory has no phonemes.
     pub fn is_empty(&self) -> bool {
         self.phonemes.is_empty()
     }

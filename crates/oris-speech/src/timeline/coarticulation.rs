@@ -7,64 +7,125 @@
 //! - `dynamic`: each control a damped second-order system driven by the phones' targets,
 //!   looked ahead by a lead: coarticulation from muscle properties, bottom-up.
 //!
-//! Values are dense, one per rig control, unclamped (the caller blends and clamps).
+//! Contract: takes the segments (phones with dense viseme targets, dominance and keep
+//! class), each control's group and the frame times; gives values that are dense, one per
+//! rig control, unclamped (the caller blends and clamps). The table of reaches, dominance
+//! magnitudes, constraints and dynamics is data (`assets/animation/coarticulation.toml`,
+//! [`Coarticulation`]). Nothing here knows emotions, eyes or control names beyond the
+//! groups' patterns.
 
 use super::{Mode, Segment};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
+/// The embedded coarticulation table (`assets/animation/coarticulation.toml`), read by
+/// [`Coarticulation::embedded`].
 pub const COARTICULATION: &str = include_str!("../../assets/animation/coarticulation.toml");
 
+/// One control group (`[[group]]`): controls that share their coarticulation timing, so the
+/// lips can anticipate a rounded vowel earlier than the tongue moves. Every control belongs
+/// to exactly one group.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GroupSpec {
+    /// The group's name (`name`). "tongue" is special: tongue-only phonemes keep their full
+    /// dominance over it (see [`TongueOnly`]); "lips" is the group whose dominance gives the
+    /// keep classes their share of the speech.
     pub name: String,
+    /// The controls of the group (`controls`): control names, side-less stems covering both
+    /// sides, prefix patterns such as `"tongue_*"`, or `"*"` for every control. The first
+    /// group (in file order) that matches a control is its group; a control no group matches
+    /// falls to the last group.
     pub controls: Vec<String>,
+    /// Anticipation reach in milliseconds (`anticipation_ms`): how far before a phone's
+    /// centre (beyond the held middle 70% of the phone) its dominance has fallen to 1/e.
+    /// Embedded: 200 ms for rounding, 85 ms for jaw and lips, 70 ms for the tongue.
     pub anticipation_ms: f64,
+    /// Carry-over reach in milliseconds (`carryover_ms`): the same after the centre.
+    /// Embedded: 150 ms for rounding, 75 ms for jaw and lips, 70 ms for the tongue.
     pub carryover_ms: f64,
+    /// Dynamic mode: natural frequency of the group's controls, Hz (`frequency_hz`; embedded
+    /// 4 to 8 Hz).
     pub frequency_hz: f64,
+    /// Dynamic mode: damping ratio (`damping`; 1 = critically damped, below 1 overshoots).
     pub damping: f64,
 }
 
+/// Phonemes whose visible articulation is the tongue (`[tongue_only]`): their dominance over
+/// every group but "tongue" is scaled down, so the lips and jaw take their neighbours' shape
+/// (t, d, n, k, g, ... in the embedded table).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TongueOnly {
+    /// Inventory codes of the tongue-only phonemes (`phonemes`), compared with each phone's
+    /// code as written.
     pub phonemes: Vec<String>,
+    /// Factor on their dominance outside the tongue group (`lip_scale`, 0..1; embedded 0.25).
     pub lip_scale: f64,
 }
 
+/// Hard constraints of the coarticulated mode (`[constraints]`): a phone whose viseme's keep
+/// class is listed reaches the controls that class holds exactly over the middle of the
+/// phone, whatever the dominance blend says, and blends in and out around it.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Constraints {
+    /// Keep classes that are hard constraints (`classes`; embedded "closure" and
+    /// "labiodental": the lips must close for p b m, touch the teeth for f v).
     pub classes: Vec<String>,
+    /// Start of the held core as a fraction of the phone's duration (`from`, 0..1; embedded
+    /// 0.2).
     pub from: f64,
+    /// End of the held core as a fraction of the phone's duration (`to`, 0..1; embedded
+    /// 0.8). The centre is always held, even when `from > 0.5` or `to < 0.5`.
     pub to: f64,
+    /// Linear ramp in and out of the core, milliseconds (`ramp_ms`; embedded 35 ms).
     pub ramp_ms: f64,
 }
 
+/// The dynamic mode's settings (`[dynamic]`).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DynamicSpec {
+    /// How far ahead the targets are looked up, milliseconds (`lead_ms`; embedded 50 ms):
+    /// muscles act before the sound.
     pub lead_ms: f64,
 }
 
+/// The coarticulation table: how speech postures flow into each other. Cohen & Massaro's
+/// dominance `D = alpha * exp(-(|tau|' / reach)^shape)`, where `tau` is the time to the
+/// phone's centre, `|tau|'` is `|tau|` less 35% of the phone's duration (0 inside the held
+/// middle), and the reach is the group's anticipation (before the centre) or carry-over
+/// (after it).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Coarticulation {
+    /// The dominance functions' curve shape `c` (`shape`; embedded 1.4): 1 is a plain
+    /// exponential fall-off, higher values hold longer and fall off faster.
     pub shape: f64,
+    /// Dominance magnitude alpha by the phoneme's dominance class (`[dominance]`: keys
+    /// "lowest", "low", "medium", "high", as in the inventory; embedded 0.05, 0.4, 0.8, 1.0).
+    /// A class missing here gives 0.6.
     pub dominance: BTreeMap<String, f64>,
+    /// The control groups, in file order (`[[group]]`); the last should catch every control
+    /// (`"*"`). Must not be empty.
     pub group: Vec<GroupSpec>,
+    /// The tongue-only phonemes and their lip scale.
     pub tongue_only: TongueOnly,
+    /// The hard constraints of the coarticulated mode.
     pub constraints: Constraints,
+    /// The dynamic mode's look-ahead.
     pub dynamic: DynamicSpec,
 }
 
 impl Coarticulation {
+    /// The embedded table ([`COARTICULATION`]).
     pub fn embedded() -> Coarticulation {
         toml::from_str(COARTICULATION).expect("embedded coarticulation table")
     }
 
-    /// The group index of each control name.
+    /// The group index of each control name (the first group whose `controls` match it,
+    /// else the last group).
     pub fn groups_of(&self, names: &[String]) -> Vec<usize> {
         names
             .iter()

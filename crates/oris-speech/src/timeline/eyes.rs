@@ -4,13 +4,26 @@
 //! than opening); saccades mostly under 15 degrees, their sizes falling off exponentially,
 //! lasting 2.2 ms per degree + 21 ms, with holds of a few seconds; a large shift (over 33
 //! degrees) brings a blink with it; the upper lid follows the eye's pitch.
+//!
+//! Contract: from a duration, [`EyeOptions`] and a seed, give an [`EyeTrack`] (blink starts
+//! and saccades, in seconds and degrees) that the timeline's eye pass samples per frame. The
+//! same seed gives the same track on every platform ([`super::rng`]). Nothing here knows
+//! speech, emotions or the rig's controls.
 
 use super::rng::Rng;
 
+/// What the eyes do on their own. Defaults: 26 blinks a minute, saccades of 6 degrees mean
+/// size every 2.2 s on average, both on.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EyeOptions {
+    /// Mean spontaneous blink rate, blinks per minute (about 26 in conversation); the
+    /// intervals are log-normal around `60 / rate` seconds, never shorter than a blink plus
+    /// 150 ms. 0 or less: no spontaneous blinks.
     pub blinks_per_minute: f64,
+    /// Spontaneous blinks on or off (blinks brought by large gaze shifts come with the
+    /// saccades).
     pub blinks: bool,
+    /// Gaze saccades on or off.
     pub saccades: bool,
     /// Mean hold between saccades (s).
     pub gaze_hold: f64,
@@ -48,17 +61,26 @@ pub fn blink_profile(t: f64) -> f64 {
     }
 }
 
+/// The length of one blink in seconds: 100 ms closing, 40 ms shut, 145 ms reopening.
 pub const BLINK_LENGTH: f64 = CLOSE + SHUT + OPEN;
 
 /// The eyes over time: blink starts, and gaze as (time, yaw deg, pitch deg) targets with
 /// their saccade durations.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct EyeTrack {
+    /// Start time of each blink in seconds, ascending (spontaneous ones and those brought
+    /// by saccades over 33 degrees).
     pub blinks: Vec<f64>,
-    /// (start, duration, yaw, pitch) of each saccade; the gaze holds in between.
+    /// (start s, duration s, yaw deg, pitch deg) of each saccade, in time order; yaw and
+    /// pitch are the gaze it ends at (yaw within ±25, pitch within ±15 degrees, 0 =
+    /// straight ahead, toward the listener), and the gaze holds there until the next one.
     pub saccades: Vec<(f64, f64, f64, f64)>,
 }
 
+/// The blinks and saccades of `duration` seconds, drawn from `seed`. Saccade sizes are
+/// exponential (capped at 40 degrees), pulled back toward the listener when the gaze is far
+/// off, and last `2.2 ms/deg * amplitude + 21 ms`; holds between them are exponential with
+/// mean [`EyeOptions::gaze_hold`].
 pub fn eye_track(duration: f64, opts: &EyeOptions, seed: u64) -> EyeTrack {
     let mut rng = Rng::new(seed);
     let mut track = EyeTrack::default();

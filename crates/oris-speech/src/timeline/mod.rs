@@ -7,16 +7,18 @@
 //! same poses. Nothing here renders or reads files.
 //!
 //! The work is a chain of passes over the frame times, each with its own contract:
-//! 1. [`segments`]: each phone with its viseme targets (by control index), dominance and
+//! 1. `segments`: each phone with its viseme targets (by control index), dominance and
 //!    keep class;
-//! 2. [`envelopes`]: the emotion tracks summed under their envelopes, per frame;
-//! 3. the speech track ([`coarticulation::speech_track`]): the coarticulated viseme
-//!    targets, per frame;
-//! 4. [`class_shares`]: each keep class's share of the speech (by dominance, with the hard
+//! 2. `envelopes`: the emotion tracks summed under their envelopes, per frame;
+//! 3. the speech track (`coarticulation::speech_track`, by [`Mode`]): the coarticulated
+//!    viseme targets, per frame;
+//! 4. `class_shares`: each keep class's share of the speech (by dominance, with the hard
 //!    constraints taking what they need), per frame;
-//! 5. [`blend_frames`]: emotion and speech combined per control by the shares' treatments
+//! 5. `blend_frames`: emotion and speech combined per control by the shares' treatments
 //!    (or summed, for the weighted blend), clamped;
-//! 6. [`eye_pass`]: blinks close the upper lids, saccades turn the eyes, the lids follow.
+//! 6. `eye_pass`: blinks close the upper lids, saccades turn the eyes, the lids follow.
+//!
+//! (These passes are private; [`animate`] and [`animate_at`] run them in this order.)
 
 pub mod coarticulation;
 pub mod eyes;
@@ -34,7 +36,8 @@ pub use coarticulation::Coarticulation;
 pub use eyes::{EyeOptions, EyeTrack};
 use oris_face::curve::{smoothstep, smoothstep_clamped};
 
-/// How the speech track moves from viseme to viseme.
+/// How the speech track moves from viseme to viseme. Parsed from "linear", "coarticulated"
+/// or "dynamic".
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Mode {
     /// The paper's: linear interpolation between viseme targets.
@@ -42,7 +45,9 @@ pub enum Mode {
     /// Cohen-Massaro dominance blending with hard constraints (the default).
     #[default]
     Coarticulated,
-    /// Each control a damped second-order system chasing the dominance blend.
+    /// Each control a damped second-order system (per-group natural frequency and damping
+    /// ratio) driven by the step targets of the phone under way `lead_ms` ahead; no
+    /// dominance functions and no hard constraints: coarticulation comes from the dynamics.
     Dynamic,
 }
 

@@ -4,12 +4,15 @@
 //! upgrades, and `rand` does not promise stable value streams for its distributions across
 //! versions. SplitMix64 (Steele, Lea & Flood 2014) is 10 lines and passes BigCrush.
 
+/// A SplitMix64 generator: the same seed gives the same stream on every platform and build.
 pub struct Rng(u64);
 
 impl Rng {
+    /// A generator for `seed` (the seed is mixed with a fixed constant first).
     pub fn new(seed: u64) -> Rng {
         Rng(seed ^ 0x6f72_6973_5f65_7965)
     }
+    /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
         let mut z = self.0;
