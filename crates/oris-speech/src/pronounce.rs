@@ -1,0 +1,243 @@
+//! Pronunciation: words to phones, through a lexicon with variants and stress, and timed
+//! words split into timed phones by the phonemes' measured durations.
+//!
+//! Contract: a [`Lexicon`] maps a normalised word (lower case, outer punctuation removed,
+//! inner apostrophes and hyphens kept) to its pronunciations in file order, each a list of
+//! symbols of the lexicon's alphabet (CMUdict: ARPAbet with stress digits). The embedded
+//! lexicon is CMUdict 0.7b (BSD-2-Clause, `assets/lexicon/LICENSE-cmudict`); user files in
+//! the same format extend or replace entries. Words the lexicon lacks go to a
+//! grapheme-to-phoneme converter behind the [`G2p`] trait, which this crate does not
+//! implement (the espeak-ng program is found at run time by the front end). [`split_word`]
+//! shares a word's time among its phones in proportion to the inventory's inherent
+//! durations. Nothing here reads files or runs programs.
+
+use crate::phoneme::Inventory;
+use crate::speech::Phone;
+use std::collections::{HashMap, HashSet};
+use std::sync::OnceLock;
+
+/// CMUdict 0.7b: about 135,000 words, ARPAbet with stress digits, variants as `word(2)`.
+pub const CMUDICT: &str = include_str!("../assets/lexicon/cmudict.dict");
+
+/// A line of a lexicon file that cannot be read.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{source_name}:{line}: {reason}")]
+pub struct LexiconError {
+    /// The file (or `<embedded cmudict>`).
+    pub source_name: String,
+    /// 1-based line.
+    pub line: usize,
+    /// What is wrong.
+    pub reason: String,
+}
+
+/// Words to pronunciations.
+#[derive(Clone, Debug, Default)]
+pub struct Lexicon {
+    entries: HashMap<String, Vec<Vec<String>>>,
+}
+
+impl Lexicon {
+    /// The embedded CMUdict, parsed once on first use.
+    pub fn cmudict() -> &'static Lexicon {
+        static L: OnceLock<Lexicon> = OnceLock::new();
+        L.get_or_init(|| {
+            let mut l = Lexicon::default();
+            l.add(CMUDICT, "<embedded cmudict>")
+                .expect("the embedded CMUdict parses");
+            l
+        })
+    }
+
+    /// Add entries in CMUdict's format: `word PH PH ...`, a variant as `word(2) ...`, `#`
+    /// starts a comment, `;;;` lines are comments. A word given again without a variant
+    /// number replaces the entry; a variant adds to it.
+    pub fn add(&mut self, text: &str, source_name: &str) -> Result<(), LexiconError> {
+        let mut replaced: HashSet<String> = HashSet::new();
+        for (i, raw) in text.lines().enumerate() {
+            let line = raw.split('#').next().unwrap_or("").trim();
+            if line.is_empty() || line.starts_with(";;;") {
+                continue;
+            }
+            let err = |reason: String| LexiconError {
+                source_name: source_name.to_string(),
+                line: i + 1,
+                reason,
+            };
+            let mut fields = line.split_whitespace();
+            let head = fields.next().unwrap_or("");
+            let phones: Vec<String> = fields.map(str::to_string).collect();
+            if phones.is_empty() {
+                return Err(err(format!("'{head}' has no phones")));
+            }
+            let (word, variant) = match head.rfind('(') {
+                Some(p)
+                    if head.ends_with(')')
+                        && head[p + 1..head.len() - 1].parse::<u32>().is_ok() =>
+                {
+                    (&head[..p], true)
+                }
+                _ => (head, false),
+            };
+            let word = normalise(word);
+            if word.is_empty() {
+                return Err(err(format!("'{head}' is not a word")));
+            }
+            let list = self.entries.entry(word.clone()).or_default();
+            if !variant && replaced.insert(word) {
+                // a user file's entry replaces the embedded one (its variants follow it)
+                list.clear();
+            }
+            list.push(phones);
+        }
+        Ok(())
+    }
+
+    /// A word's pronunciations, most common first (None when the word is unknown).
+    pub fn pronunciations(&self, word: &str) -> Option<&[Vec<String>]> {
+        self.entries
+            .get(&normalise(word))
+            .map(|v| v.as_slice())
+            .filter(|v| !v.is_empty())
+    }
+
+    /// True when the lexicon has the word.
+    pub fn contains(&self, word: &str) -> bool {
+        self.pronunciations(word).is_some()
+    }
+
+    /// The share of `words` (ignoring empty ones) the lexicon has, 0..1.
+    pub fn coverage<'a>(&self, words: impl IntoIterator<Item = &'a str>) -> f64 {
+        let (mut n, mut known) = (0usize, 0usize);
+        for w in words {
+            if normalise(w).is_empty() {
+                continue;
+            }
+            n += 1;
+            known += self.contains(w) as usize;
+        }
+        if n == 0 {
+            0.0
+        } else {
+            known as f64 / n as f64
+        }
+    }
+
+    /// Words in the lexicon.
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// True when it holds no word.
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+}
+
+/// A word as the lexicon keys it: lower case, without outer punctuation (quotes, commas,
+/// full stops, brackets), inner apostrophes and hyphens kept ("Don't," -> "don't").
+pub fn normalise(word: &str) -> String {
+    word.trim_matches(|c: char| !c.is_alphanumeric())
+        .to_lowercase()
+}
+
+/// Phones for words a lexicon lacks, e.g. from espeak-ng's rules.
+pub trait G2p {
+    /// The phones of `word` in `language` (BCP-47, e.g. "en-US"), as symbols of
+    /// [`G2p::alphabet`].
+    fn phones(&self, word: &str, language: &str) -> Result<Vec<String>, String>;
+    /// The alphabet of the symbols it gives ("ipa", "arpabet").
+    fn alphabet(&self) -> &'static str;
+}
+
+/// Share a word's time among its phones (inventory codes) in proportion to their inherent
+/// durations (DECtalk 4.3; at least 40 ms each, so a short phoneme keeps a visible share).
+/// The first phone starts at `start` and the last ends at `end` exactly; codes the
+/// inventory lacks weigh as 80 ms.
+pub fn split_word(start: f64, end: f64, codes: &[&str], inventory: &Inventory) -> Vec<Phone> {
+    if codes.is_empty() {
+        return vec![];
+    }
+    let weights: Vec<f64> = codes
+        .iter()
+        .map(|c| {
+            inventory
+                .get(c)
+                .map_or(80.0, |p| p.duration.inherent_43.max(40) as f64)
+        })
+        .collect();
+    let total: f64 = weights.iter().sum();
+    let mut out = Vec::with_capacity(codes.len());
+    let mut acc = 0.0;
+    for (k, (c, w)) in codes.iter().zip(&weights).enumerate() {
+        let s = start + (end - start) * acc / total;
+        acc += w;
+        let e = if k + 1 == codes.len() {
+            end
+        } else {
+            start + (end - start) * acc / total
+        };
+        out.push(Phone {
+            start: s,
+            end: e,
+            code: c.to_string(),
+        });
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cmudict_has_stress_and_variants() {
+        let l = Lexicon::cmudict();
+        assert!(l.len() > 120_000, "{}", l.len());
+        let spring = l.pronunciations("Spring,").unwrap();
+        assert_eq!(spring[0].join(" "), "S P R IH1 NG");
+        assert_eq!(spring[1].join(" "), "S P ER0 IH1 NG");
+        assert!(l.contains("don't"));
+        assert!(!l.contains("qzxv"));
+        assert!((l.coverage(["the", "cat", "qzxv", ""]) - 2.0 / 3.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn user_entries_replace_and_errors_name_the_line() {
+        let mut l = Lexicon::default();
+        l.add(
+            "tomato T AH0 M EY1 T OW2\ntomato(2) T AH0 M AA1 T OW2\n",
+            "a",
+        )
+        .unwrap();
+        l.add("# mine\ntomato T OW0 M EY1 T OW0\n", "b").unwrap();
+        assert_eq!(l.pronunciations("tomato").unwrap().len(), 1);
+        let e = l.add("ok OW1 K EY1\nbroken\n", "c.dict").unwrap_err();
+        assert_eq!((e.line, e.source_name.as_str()), (2, "c.dict"));
+        assert!(e.to_string().contains("'broken' has no phones"));
+    }
+
+    #[test]
+    fn words_split_by_inherent_durations() {
+        let inv = Inventory::dectalk();
+        let p = split_word(1.0, 1.5, &["s", "p", "r", "ih", "nx"], inv);
+        assert_eq!(p.len(), 5);
+        assert_eq!(p[0].start, 1.0);
+        assert_eq!(p[4].end, 1.5);
+        for w in p.windows(2) {
+            assert_eq!(w[0].end, w[1].start);
+        }
+        // not equal shares: the phones' own durations decide
+        let d: Vec<f64> = p.iter().map(|x| x.duration()).collect();
+        let (lo, hi) = d
+            .iter()
+            .fold((f64::MAX, 0.0f64), |(a, b), x| (a.min(*x), b.max(*x)));
+        assert!(hi > 1.3 * lo, "{d:?}");
+        let total_ms: f64 = ["s", "p", "r", "ih", "nx"]
+            .iter()
+            .map(|c| inv.get(c).unwrap().duration.inherent_43.max(40) as f64)
+            .sum();
+        let s_ms = inv.get("s").unwrap().duration.inherent_43.max(40) as f64;
+        assert!((d[0] - 0.5 * s_ms / total_ms).abs() < 1e-12);
+    }
+}
