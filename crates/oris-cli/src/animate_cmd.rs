@@ -37,9 +37,28 @@ pub struct CommonArgs {
     /// Force the transcription format (see oris-transcript's README for names).
     #[arg(long)]
     pub format: Option<String>,
-    /// The phone alphabet of the transcription (default: detected).
+    /// The phone alphabet of the transcription (default: what the file says or a detected
+    /// one): arpabet, timit, dectalk, ipa, x-sampa, sampa, unilex, japanese, rhubarb,
+    /// preston-blair, oculus.
     #[arg(long)]
     pub alphabet: Option<String>,
+    /// The tier to animate, by name or number (1 is the first); default: phones before
+    /// words before mouth shapes, as the messages explain.
+    #[arg(long)]
+    pub tier: Option<String>,
+    /// Sample rate of .phn-style sample numbers (default 16000).
+    #[arg(long, value_name = "HZ")]
+    pub sample_rate: Option<u32>,
+    /// Seconds per number of .phn-style files that count frames (e.g. 0.01).
+    #[arg(long, value_name = "SECONDS")]
+    pub frame_period: Option<f64>,
+    /// Labels the alphabet does not know: error (default), pause or skip.
+    #[arg(long, default_value = "error")]
+    pub unknown: String,
+    /// The language of word transcripts (BCP-47: en-US, de, fr, es, ja, zh, ...); default:
+    /// identified from the words, English when unsure.
+    #[arg(long)]
+    pub language: Option<String>,
     /// An emotion track, NAME[:WEIGHT][@START-END[/ONSET[/OFFSET]]] (repeatable, may overlap;
     /// seconds; ramps default to 0.25 s; without @ the whole utterance).
     #[arg(
@@ -140,7 +159,12 @@ fn transcript_options(c: &CommonArgs) -> Result<TranscriptOptions> {
     Ok(TranscriptOptions {
         format: c.format.clone(),
         alphabet,
+        tier: c.tier.clone(),
         duration: c.duration,
+        sample_rate: c.sample_rate,
+        frame_period: c.frame_period,
+        unknown: c.unknown.parse().map_err(input_error)?,
+        language: c.language.clone(),
     })
 }
 
@@ -180,6 +204,9 @@ fn run(
     };
     let performance = Performance::new(&character, &speech, &tracks, &options)?;
     if !c.quiet {
+        for note in &speech.notes {
+            eprintln!("oris: {note}");
+        }
         eprintln!(
             "oris: {}: {} phones ({}), {:.2} s, {} frames at {} fps, {} mode",
             speech.name,

@@ -27,7 +27,9 @@ pub use audio::{read_audio, read_raw_pcm, Audio, Container, RawFormat};
 pub use error::MediaError;
 pub use probe::{probe, Probe, StreamInfo};
 pub use sequence::{FrameSequence, SequenceStats};
-pub use tools::{find_ffmpeg, find_ffprobe, FFMPEG_ENV, FFPROBE_ENV};
+pub use tools::{
+    find_espeak, find_ffmpeg, find_ffprobe, package_of, ESPEAK_ENV, FFMPEG_ENV, FFPROBE_ENV,
+};
 pub use video::{EncodeStats, PixelFormat, VideoEncoder, VideoSpec, DEFAULT_X264_PARAMS};
 pub use wav::write_wav_atomic;
 pub use yuv::Yuv420;

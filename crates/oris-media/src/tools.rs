@@ -21,6 +21,26 @@ pub fn find_ffprobe() -> Option<PathBuf> {
     locate(FFPROBE_ENV, "ffprobe", Some(FFMPEG_ENV)).ok()
 }
 
+/// Environment variable naming the espeak-ng executable; overrides the PATH lookup.
+pub const ESPEAK_ENV: &str = "ORIS_ESPEAK";
+
+/// The espeak-ng to run (a grapheme-to-phoneme converter and synthesizer, GPL-3.0, run as
+/// a program and never linked): `$ORIS_ESPEAK` if set (and then only that), else
+/// `espeak-ng` on PATH.
+pub fn find_espeak() -> Option<PathBuf> {
+    locate(ESPEAK_ENV, "espeak-ng", None).ok()
+}
+
+/// The Debian package that brings a program oris runs, for "install ..." messages.
+pub fn package_of(program: &str) -> &'static str {
+    match program {
+        "ffmpeg" | "ffprobe" => "ffmpeg",
+        "espeak-ng" => "espeak-ng",
+        "flite" => "flite",
+        _ => "the program's package",
+    }
+}
+
 /// `Err(Some(value))` when the override is set but unusable, `Err(None)` when not found.
 pub(crate) fn locate(
     env: &str,

@@ -67,15 +67,68 @@ pub fn resolve_phones(
     inventory: &Inventory,
     duration: Option<f64>,
 ) -> Result<(Vec<Phone>, Alphabet), UnknownSymbol> {
-    let texts: Vec<&str> = labels.iter().map(|l| l.text.trim()).collect();
+    resolve_phones_with(
+        labels,
+        alphabet,
+        alphabets,
+        inventory,
+        duration,
+        Unknown::Error,
+    )
+    .map(|(p, a, _)| (p, a))
+}
+
+/// What to do with a label the alphabet does not know.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Unknown {
+    /// Refuse it: an error naming the label, where it is and the nearest known symbols.
+    #[default]
+    Error,
+    /// Read it as a pause (a relaxed, slightly open mouth).
+    Pause,
+    /// Leave it out: the phone before it lasts until the next one.
+    Skip,
+}
+
+impl std::str::FromStr for Unknown {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Unknown, String> {
+        match s {
+            "error" => Ok(Unknown::Error),
+            "pause" => Ok(Unknown::Pause),
+            "skip" => Ok(Unknown::Skip),
+            o => Err(format!(
+                "unknown --unknown '{o}': choose error, pause or skip"
+            )),
+        }
+    }
+}
+
+/// [`resolve_phones`] with a policy for unknown labels; also returns the unknown labels
+/// that the policy let through, with their locations.
+pub fn resolve_phones_with(
+    labels: &[Label],
+    alphabet: Option<Alphabet>,
+    alphabets: &Alphabets,
+    inventory: &Inventory,
+    duration: Option<f64>,
+    unknown: Unknown,
+) -> Result<(Vec<Phone>, Alphabet, Vec<UnknownSymbol>), UnknownSymbol> {
+    let texts: Vec<&str> = labels
+        .iter()
+        .map(|l| l.text.trim())
+        .filter(|t| !t.is_empty())
+        .collect();
     let alphabet = match alphabet.or_else(|| alphabets.detect(&texts)) {
         Some(a) => a,
         None => {
             // name the first label no alphabet accepts in the most likely one (arpabet)
-            for l in labels {
-                alphabets
-                    .resolve(Alphabet::Arpabet, l.text.trim())
-                    .map_err(|e| e.at(l.location.clone()))?;
+            if unknown == Unknown::Error {
+                for l in labels {
+                    alphabets
+                        .resolve(Alphabet::Arpabet, l.text.trim())
+                        .map_err(|e| e.at(l.location.clone()))?;
+                }
             }
             Alphabet::Arpabet
         }
@@ -89,10 +142,30 @@ pub fn resolve_phones(
         code: "_".into(),
     };
     let mut t = 0.0f64;
+    let mut let_through = Vec::new();
     for l in sorted {
-        let codes = alphabets
-            .resolve(alphabet, l.text.trim())
-            .map_err(|e| e.at(l.location.clone()))?;
+        let codes = match alphabets.resolve(alphabet, l.text.trim()) {
+            Ok(c) => c,
+            Err(e) => {
+                let e = e.at(l.location.clone());
+                match unknown {
+                    Unknown::Error => return Err(e),
+                    Unknown::Pause => {
+                        let_through.push(e);
+                        vec!["pause"]
+                    }
+                    Unknown::Skip => {
+                        // the phone before it lasts until the next one
+                        let_through.push(e);
+                        if let Some(last) = phones.last_mut() {
+                            last.end = last.end.max(l.end);
+                            t = t.max(last.end);
+                        }
+                        continue;
+                    }
+                }
+            }
+        };
         let (start, end) = (l.start.max(t), l.end.max(l.start.max(t)));
         if start > t + 1e-6 {
             phones.push(silence(t, start));
@@ -130,7 +203,7 @@ pub fn resolve_phones(
             _ => merged.push(p),
         }
     }
-    Ok((merged, alphabet))
+    Ok((merged, alphabet, let_through))
 }
 
 #[cfg(test)]

@@ -372,7 +372,9 @@ fn all_61_timit_phones_resolve() {
     for (phone, code) in pairs {
         assert_eq!(resolve(Alphabet::Timit, phone), [code], "TIMIT {phone}");
     }
-    assert_eq!(abc().symbols(Alphabet::Timit).len(), 61);
+    // and the folded sets' generic closures cl and vcl
+    assert_eq!(abc().symbols(Alphabet::Timit).len(), 63);
+    assert_eq!(resolve(Alphabet::Timit, "vcl"), ["q"]);
 }
 
 /// The interval texts of the tier named `tier` of a Praat TextGrid, long or short format.
@@ -511,15 +513,20 @@ fn real_aligner_labels_resolve_and_are_detected() {
 fn unknown_symbols_name_symbol_alphabet_and_location() {
     let e = abc().resolve(Alphabet::Arpabet, "QX").unwrap_err();
     assert_eq!((e.symbol.as_str(), e.alphabet), ("QX", Alphabet::Arpabet));
-    assert_eq!(e.to_string(), "unknown arpabet symbol 'QX'");
+    let near = format!(" (nearest known: {})", e.nearest.join(", "));
+    assert!(e.nearest.iter().any(|n| n == "AX"), "{:?}", e.nearest);
+    assert_eq!(e.to_string(), format!("unknown arpabet symbol 'QX'{near}"));
     let e = e.at("bobby_phones.TextGrid:42");
     assert_eq!(e.location.as_deref(), Some("bobby_phones.TextGrid:42"));
     assert_eq!(
         e.to_string(),
-        "unknown arpabet symbol 'QX' at bobby_phones.TextGrid:42"
+        format!("unknown arpabet symbol 'QX' at bobby_phones.TextGrid:42{near}")
     );
     let e = abc().resolve(Alphabet::Xsampa, "tS!").unwrap_err();
-    assert_eq!(e.to_string(), "unknown x-sampa symbol 'tS!'");
+    assert!(
+        e.to_string().starts_with("unknown x-sampa symbol 'tS!'"),
+        "{e}"
+    );
     assert!(
         abc().resolve(Alphabet::Timit, "bclb").is_err(),
         "TIMIT labels are not split"

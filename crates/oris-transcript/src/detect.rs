@@ -145,7 +145,7 @@ fn line_based(t: &str) -> Option<Format> {
     let ls: Vec<&str> = data_lines(t)
         .into_iter()
         .map(|(_, l)| l)
-        .filter(|l| !l.starts_with('\\') && !l.starts_with(";;"))
+        .filter(|l| !l.starts_with('\\') && !l.starts_with(";;") && !l.starts_with("audio:"))
         .collect();
     let first = *ls.first()?;
     // `data_lines` trims, so look at the untrimmed line for tabs.
@@ -159,7 +159,13 @@ fn line_based(t: &str) -> Option<Format> {
         if f.len() >= 2 && is_num(f[0]) && is_num(f[1]) {
             return Some(Format::Audacity);
         }
-        if f.len() == 2 && is_num(f[0]) && !f[1].is_empty() {
+        // Rhubarb's own TSV has two columns; integrations add comment columns after them
+        if f.len() >= 2
+            && is_num(f[0])
+            && !f[1].is_empty()
+            && !is_num(f[1])
+            && (f.len() == 2 || f[1].chars().count() <= 2)
+        {
             return Some(Format::RhubarbTsv);
         }
     }

@@ -138,6 +138,9 @@ pub struct Transcript {
     /// The tiers in file order (a TextGrid's tiers, or a parser's phone/word/mouth-shape
     /// tiers).
     pub tiers: Vec<Tier>,
+    /// How the parser read what the file leaves open (a unit, a rate), in words for the
+    /// user: "times are 10 ms frames: ...".
+    pub notes: Vec<String>,
 }
 
 impl Transcript {
@@ -147,6 +150,7 @@ impl Transcript {
             format,
             alphabet: None,
             tiers: Vec::new(),
+            notes: Vec::new(),
         }
     }
 
@@ -338,8 +342,13 @@ impl fmt::Display for Format {
 /// Options for [`parse`]; `Default` gives detection and the usual rates.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ParseOptions {
-    /// Sample rate of TIMIT `.phn`/`.wrd` sample numbers (default 16000).
+    /// Sample rate of TIMIT `.phn`/`.wrd` sample numbers (default 16000; see
+    /// [`ParseOptions::frame_period`]).
     pub sample_rate: Option<u32>,
+    /// Seconds per unit of a `.phn`-style file whose numbers are frames, not samples
+    /// (0.01 for 10 ms frames). Without it or `sample_rate`, a file whose segments average
+    /// under 100 units is read as 10 ms frames, and [`Transcript::notes`] says so.
+    pub frame_period: Option<f64>,
     /// Frame rate of Moho switch files (default 24; Papagayo files carry their own).
     pub fps: Option<f64>,
     /// Skip detection and read as this format.

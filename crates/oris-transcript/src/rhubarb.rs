@@ -24,6 +24,10 @@ fn one_tier(format: Format, segments: Vec<Segment>) -> Transcript {
 pub(crate) fn parse_tsv(text: &str, cx: &Cx) -> Res<Transcript> {
     let mut segs: Vec<Segment> = Vec::new();
     for (n, l) in data_lines(text) {
+        // Yarn Spinner's .lipsync files start with the audio's hash
+        if l.starts_with("audio:") {
+            continue;
+        }
         let mut f = l.split_whitespace();
         let raw = f.next().unwrap_or("");
         let start = parse_num(raw).ok_or_else(|| {

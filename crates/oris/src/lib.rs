@@ -62,10 +62,12 @@
 mod character;
 pub mod curves;
 mod error;
+mod espeak;
 pub mod evaluate;
 pub mod measure;
 mod performance;
 pub mod plot;
+pub mod reading;
 pub mod sheet;
 pub mod sink;
 mod source;
@@ -77,7 +79,7 @@ pub use error::{write_atomic, write_png, Error, Result};
 pub use evaluate::Confusion;
 pub use performance::{Performance, PerformanceOptions};
 pub use sink::{CurveFormat, Curves, LipPlot, Sink, Video};
-pub use source::{labels_of, Speech, TranscriptOptions, DEMO_TRANSCRIPT};
+pub use source::{labels_of, Speech, TranscriptOptions, Word, DEMO_TRANSCRIPT};
 pub use video::{Quality, Split, VideoJob, VideoReport, VideoSettings};
 
 /// The layers below, re-exported for callers that go further than the pipeline.

@@ -34,15 +34,22 @@ pub enum Alphabet {
     Sampa,
     /// The 61 TIMIT phones ("h#", "bcl", "ix").
     Timit,
-    /// Rhubarb Lip Sync / Preston Blair mouth shapes A..H, X.
+    /// Rhubarb Lip Sync mouth shapes A..H, X.
     Rhubarb,
     /// The 15 Oculus visemes (sil, PP, FF, ..., ou).
     Oculus,
+    /// Preston Blair's mouth shapes as Papagayo and Moho name them (AI, E, O, U, etc, MBP,
+    /// FV, L, WQ, rest).
+    PrestonBlair,
+    /// Festival's Unilex / Combilex phones ("ii", "oo", "@@", "ou", ...).
+    Unilex,
+    /// Japanese phones of HTS / Open JTalk labels ("a", "cl", "N", "ky", "pau").
+    Japanese,
 }
 
 impl Alphabet {
     /// Every alphabet, in declaration order.
-    pub const ALL: [Alphabet; 9] = [
+    pub const ALL: [Alphabet; 12] = [
         Alphabet::Dectalk,
         Alphabet::DectalkAscky,
         Alphabet::Arpabet,
@@ -52,23 +59,41 @@ impl Alphabet {
         Alphabet::Timit,
         Alphabet::Rhubarb,
         Alphabet::Oculus,
+        Alphabet::PrestonBlair,
+        Alphabet::Unilex,
+        Alphabet::Japanese,
     ];
 
-    /// The order in which [`Alphabets::detect`] tries the alphabets: the inventory's own codes,
-    /// then the alignment label sets (ARPAbet before TIMIT, which shares its letters), IPA before
-    /// the ASCII transcriptions X-SAMPA and SAMPA, the viseme sets, and last DECtalk's
-    /// one-character symbols (they accept almost any letter).
-    pub const DETECT_ORDER: [Alphabet; 9] = [
-        Alphabet::Dectalk,
+    /// The order in which [`Alphabets::detect`] tries the alphabets, a stated rule for labels
+    /// that several alphabets take: ARPAbet first (what aligners and lip-sync tools write;
+    /// lower-case ARPAbet is also DECtalk's codes, and DECtalk files say so in their header),
+    /// TIMIT (shares ARPAbet's letters), DECtalk's own codes, IPA before the ASCII
+    /// transcriptions SAMPA (what European corpora and MAUS write) and X-SAMPA, Unilex and Japanese phones, the mouth-shape sets,
+    /// and last DECtalk's one-character symbols (they accept almost any letter, so only as
+    /// written, never by splitting a label into letters).
+    pub const DETECT_ORDER: [Alphabet; 12] = [
         Alphabet::Arpabet,
         Alphabet::Timit,
+        Alphabet::Dectalk,
         Alphabet::Ipa,
-        Alphabet::Xsampa,
         Alphabet::Sampa,
+        Alphabet::Xsampa,
+        Alphabet::Unilex,
+        Alphabet::Japanese,
         Alphabet::Rhubarb,
+        Alphabet::PrestonBlair,
         Alphabet::Oculus,
         Alphabet::DectalkAscky,
     ];
+
+    /// The mouth-shape sets (a tier of mouth cues is read in one of these).
+    pub const MOUTH_SHAPES: [Alphabet; 3] =
+        [Alphabet::Rhubarb, Alphabet::PrestonBlair, Alphabet::Oculus];
+
+    /// True for the mouth-shape sets.
+    pub fn is_mouth_shapes(self) -> bool {
+        Alphabet::MOUTH_SHAPES.contains(&self)
+    }
 
     /// The name shown in messages and used as table name in the alphabets file.
     pub fn name(self) -> &'static str {
@@ -82,6 +107,9 @@ impl Alphabet {
             Alphabet::Timit => "timit",
             Alphabet::Rhubarb => "rhubarb",
             Alphabet::Oculus => "oculus",
+            Alphabet::PrestonBlair => "preston-blair",
+            Alphabet::Unilex => "unilex",
+            Alphabet::Japanese => "japanese",
         }
     }
 }
@@ -94,12 +122,13 @@ impl fmt::Display for Alphabet {
 
 /// A name that is no [`Alphabet`].
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown alphabet '{0}' (dectalk, dectalk-ascky, arpabet/cmudict, ipa, x-sampa, sampa, timit, rhubarb, oculus)")]
+#[error("unknown alphabet '{0}' (dectalk, dectalk-ascky, arpabet/cmudict, ipa, x-sampa, sampa, timit, unilex, japanese, rhubarb, preston-blair, oculus)")]
 pub struct UnknownAlphabet(pub String);
 
 impl std::str::FromStr for Alphabet {
     type Err = UnknownAlphabet;
-    /// Case-insensitive; also accepts "ascky", "cmudict", "cmu", "xsampa", "preston-blair".
+    /// Case-insensitive; also accepts "ascky", "cmudict", "cmu", "xsampa", "papagayo",
+    /// "combilex", "festival-unilex", "open-jtalk".
     fn from_str(s: &str) -> Result<Self, UnknownAlphabet> {
         Ok(match s.trim().to_ascii_lowercase().as_str() {
             "dectalk" => Alphabet::Dectalk,
@@ -109,8 +138,11 @@ impl std::str::FromStr for Alphabet {
             "x-sampa" | "xsampa" | "x_sampa" => Alphabet::Xsampa,
             "sampa" => Alphabet::Sampa,
             "timit" => Alphabet::Timit,
-            "rhubarb" | "preston-blair" => Alphabet::Rhubarb,
+            "rhubarb" => Alphabet::Rhubarb,
             "oculus" => Alphabet::Oculus,
+            "preston-blair" | "prestonblair" | "papagayo" => Alphabet::PrestonBlair,
+            "unilex" | "combilex" | "festival-unilex" => Alphabet::Unilex,
+            "japanese" | "open-jtalk" | "openjtalk" | "ja" => Alphabet::Japanese,
             _ => return Err(UnknownAlphabet(s.to_string())),
         })
     }
@@ -125,6 +157,8 @@ pub struct UnknownSymbol {
     pub alphabet: Alphabet,
     /// Where the symbol was found ("bobby_phones.TextGrid:42"), set with [`UnknownSymbol::at`].
     pub location: Option<String>,
+    /// The alphabet's symbols nearest to it (edit distance, at most three), for the message.
+    pub nearest: Vec<String>,
 }
 
 impl UnknownSymbol {
@@ -141,11 +175,29 @@ impl fmt::Display for UnknownSymbol {
         if let Some(location) = &self.location {
             write!(f, " at {location}")?;
         }
+        if !self.nearest.is_empty() {
+            write!(f, " (nearest known: {})", self.nearest.join(", "))?;
+        }
         Ok(())
     }
 }
 
 impl std::error::Error for UnknownSymbol {}
+
+/// Levenshtein distance between two strings of characters.
+fn edit_distance(a: &[char], b: &[char]) -> usize {
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.iter().enumerate() {
+        let mut cur = vec![i + 1; b.len() + 1];
+        for (j, cb) in b.iter().enumerate() {
+            cur[j + 1] = (prev[j] + (ca != cb) as usize)
+                .min(prev[j + 1] + 1)
+                .min(cur[j] + 1);
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
 
 /// One alphabet's symbols and how to read them.
 #[derive(Clone, Debug, Default)]
@@ -204,14 +256,29 @@ impl Table {
         true
     }
 
+    /// Every whitespace-separated part is one symbol, in any case where the table allows it
+    /// (marks dropped), not a concatenation of symbols.
+    fn is_symbol(&self, label: &str) -> bool {
+        if label.trim().is_empty() {
+            return true;
+        }
+        label.split_whitespace().all(|part| {
+            let mut s = part.to_string();
+            for mark in &self.ignore {
+                s = s.replace(mark.as_str(), "");
+            }
+            !s.is_empty() && self.lookup(&s, true).is_some()
+        })
+    }
+
     /// Strict: every whitespace-separated symbol is one symbol of the table as written (after
     /// dropping ignored marks). Lenient: also in any case and as concatenations of symbols.
     fn resolve(&self, symbol: &str, lenient: bool) -> Option<Vec<&str>> {
         if symbol.trim().is_empty() {
-            return self
-                .exact
-                .get("")
-                .map(|codes| codes.iter().map(String::as_str).collect());
+            // an empty interval is silence in every alphabet unless its table says otherwise
+            return Some(self.exact.get("").map_or(vec!["_"], |codes| {
+                codes.iter().map(String::as_str).collect()
+            }));
         }
         let mut out = Vec::new();
         for part in symbol.split_whitespace() {
@@ -415,7 +482,15 @@ impl Alphabets {
                 symbol: symbol.to_string(),
                 alphabet,
                 location: None,
+                nearest: self.nearest(alphabet, symbol, 3),
             })
+    }
+
+    /// True when `label` is a symbol (or whitespace-separated symbols) of `alphabet`, in any
+    /// case the alphabet allows, but not a string of symbols run together: "ax" and "AX1"
+    /// are ARPAbet symbols, "spring" is not.
+    pub fn is_symbol(&self, alphabet: Alphabet, label: &str) -> bool {
+        self.table(alphabet).is_symbol(label)
     }
 
     /// True when `symbol` is, as written, a symbol (or whitespace-separated symbols) of
@@ -425,19 +500,64 @@ impl Alphabets {
     }
 
     /// The alphabet the labels are written in: the first of [`Alphabet::DETECT_ORDER`] in which
-    /// every label is a symbol as written ([`Alphabets::is_exact_symbol`]); failing that, the
-    /// first in which every label resolves ([`Alphabets::resolve`]). `None` for no labels or
-    /// when no alphabet takes them all.
+    /// every label is a symbol ([`Alphabets::is_symbol`]: in any case the alphabet allows, not
+    /// run together); failing that, the first in which every label resolves
+    /// ([`Alphabets::resolve`]), DECtalk's one-letter symbols excepted (they would spell any
+    /// word). `None` for no labels or when no alphabet takes them all.
     pub fn detect(&self, symbols: &[&str]) -> Option<Alphabet> {
         if symbols.is_empty() {
             return None;
         }
         [false, true].into_iter().find_map(|lenient| {
-            Alphabet::DETECT_ORDER.into_iter().find(|&a| {
-                let table = self.table(a);
-                symbols.iter().all(|s| table.resolve(s, lenient).is_some())
-            })
+            Alphabet::DETECT_ORDER
+                .into_iter()
+                .filter(|&a| !(lenient && a == Alphabet::DectalkAscky))
+                .find(|&a| {
+                    let table = self.table(a);
+                    symbols.iter().all(|s| {
+                        if lenient {
+                            table.resolve(s, true).is_some()
+                        } else {
+                            table.is_symbol(s)
+                        }
+                    })
+                })
         })
+    }
+
+    /// The `n` symbols of `alphabet` nearest to `symbol` by edit distance (case-insensitive
+    /// in case-insensitive alphabets), nearest first, ties in sorted order; only those within
+    /// half the symbol's length (at least 1) of it.
+    pub fn nearest(&self, alphabet: Alphabet, symbol: &str, n: usize) -> Vec<String> {
+        let table = self.table(alphabet);
+        let fold = |s: &str| {
+            if table.case_insensitive {
+                s.to_lowercase()
+            } else {
+                s.to_string()
+            }
+        };
+        let want: Vec<char> = fold(symbol.trim()).chars().collect();
+        let limit = (want.len() / 2).max(1);
+        let mut scored: Vec<(usize, &str)> = table
+            .exact
+            .keys()
+            .filter(|k| !k.is_empty())
+            .map(|k| {
+                (
+                    edit_distance(&want, &fold(k).chars().collect::<Vec<_>>()),
+                    k.as_str(),
+                )
+            })
+            .filter(|(d, _)| *d <= limit)
+            .collect();
+        scored.sort();
+        scored.dedup_by(|a, b| fold(a.1) == fold(b.1));
+        scored
+            .into_iter()
+            .take(n)
+            .map(|(_, k)| k.to_string())
+            .collect()
     }
 
     /// The symbols of an alphabet as written in its table (with generated stress variants),
@@ -523,9 +643,55 @@ mod tests {
         );
         assert_eq!(a.detect(&["sil", "PP", "aa", "E"]), Some(Alphabet::Oculus));
         assert_eq!(a.detect(&["X", "B", "C", "A"]), Some(Alphabet::Rhubarb));
-        assert_eq!(a.detect(&["h", "{", "l", "@U"]), Some(Alphabet::Xsampa));
+        // SAMPA and X-SAMPA both take these; the stated order reads SAMPA first
+        assert_eq!(a.detect(&["h", "{", "l", "@U"]), Some(Alphabet::Sampa));
+        assert_eq!(
+            a.detect(&["h", "{", "l", "@U", "r\\"]),
+            Some(Alphabet::Xsampa)
+        );
+        // lower-case ARPAbet (Gentle, Festival) is ARPAbet, not DECtalk's look-alike codes
+        assert_eq!(a.detect(&["b", "aa", "er", "iy"]), Some(Alphabet::Arpabet));
+        assert_eq!(
+            a.detect(&["pau", "hh", "ax", "l", "ow", "sil"]),
+            Some(Alphabet::Arpabet)
+        );
+        assert_eq!(a.detect(&["h#", "bcl", "b", "ix"]), Some(Alphabet::Timit));
+        assert_eq!(
+            a.detect(&["pau", "k", "o", "N", "n", "i", "ch", "i", "cl"]),
+            Some(Alphabet::Japanese)
+        );
+        assert_eq!(
+            a.detect(&["MBP", "AI", "etc", "rest"]),
+            Some(Alphabet::PrestonBlair)
+        );
+        assert_eq!(a.detect(&["ii", "oo", "@@", "ou"]), Some(Alphabet::Unilex));
         assert_eq!(a.detect(&[]), None);
         assert_eq!(a.detect(&["#!"]), None);
+        // a word is never split into DECtalk's one-letter symbols (IPA letters take it: a
+        // tier of words is told from phones by the reader, not by the alphabet)
+        assert_eq!(a.detect(&["spring", "hello", "!!"]), None);
+        assert_eq!(a.detect(&["spring", "hello"]), Some(Alphabet::Ipa));
+    }
+
+    #[test]
+    fn new_phone_sets_and_nearest_symbols() {
+        assert_eq!(r(Alphabet::Japanese, "ky"), ["k", "yx"]);
+        assert_eq!(r(Alphabet::Japanese, "e:"), ["eh"]);
+        assert_eq!(r(Alphabet::Unilex, "d_cl"), ["d"]);
+        assert_eq!(r(Alphabet::Unilex, "i@"), ["ih", "r"]);
+        assert_eq!(r(Alphabet::PrestonBlair, "WQ"), ["w"]);
+        assert_eq!(r(Alphabet::Sampa, ""), ["_"]);
+        assert_eq!(r(Alphabet::Arpabet, "pau"), ["pause"]);
+        assert_eq!(r(Alphabet::Ipa, "β"), ["b"]);
+        let a = Alphabets::dectalk();
+        let e = a.resolve(Alphabet::Arpabet, "SHH").unwrap_err();
+        assert!(e.nearest.contains(&"SH".to_string()), "{:?}", e.nearest);
+        assert_eq!(
+            e.to_string(),
+            "unknown arpabet symbol 'SHH' (nearest known: HH, SH)"
+        );
+        assert!(a.is_symbol(Alphabet::Arpabet, "ax") && a.is_symbol(Alphabet::Arpabet, "AX1"));
+        assert!(!a.is_symbol(Alphabet::Arpabet, "spring"));
     }
 
     #[test]
