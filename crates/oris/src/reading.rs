@@ -385,14 +385,14 @@ fn choose_alphabet(
         .filter(|l| !l.is_empty())
         .collect();
     if let Some((a, why)) = format_alphabet(t.format) {
-        if content != Content::MouthShapes || a.is_mouth_shapes() {
-            if labels
+        let fits = content != Content::MouthShapes || a.is_mouth_shapes();
+        if fits
+            && labels
                 .iter()
                 .all(|l| is_silence(l) || alphabets.resolve(a, l).is_ok())
-            {
-                notes.push(format!("alphabet {a}: {why}"));
-                return Ok(a);
-            }
+        {
+            notes.push(format!("alphabet {a}: {why}"));
+            return Ok(a);
         }
     }
     let candidates: Vec<Alphabet> = Alphabet::DETECT_ORDER

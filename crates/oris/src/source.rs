@@ -257,7 +257,7 @@ fn labels(
     tier.segments
         .iter()
         .map(|s| {
-            let known = alphabet.is_none_or(|a| alphabets.resolve(a, s.label.trim()).is_ok());
+            let known = alphabet.map_or(true, |a| alphabets.resolve(a, s.label.trim()).is_ok());
             Label {
                 start: s.start,
                 end: s.end,
