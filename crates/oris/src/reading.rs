@@ -157,7 +157,7 @@ fn classify(tier: &Tier, alphabets: &Alphabets, lexicon: &Lexicon) -> (Content, 
                 pct(words + sentences)
             ),
         )
-    } else if phones >= 0.9 {
+    } else if phones >= 0.6 {
         (
             Content::Phones,
             format!("{}% of its labels are phone symbols", pct(phones)),
@@ -410,49 +410,83 @@ fn choose_alphabet(
                 }
         })
     };
-    for lenient in [false, true] {
-        let all: Vec<Alphabet> = candidates
+    let symbols_of = |a: Alphabet| {
+        labels
             .iter()
-            .copied()
-            .filter(|&a| !(lenient && a == Alphabet::DectalkAscky))
-            .filter(|&a| takes(a, lenient))
-            .collect();
-        if let Some(&a) = all.first() {
-            let how = if lenient {
-                "every label is written in its symbols"
-            } else {
-                "every label is one of its symbols"
-            };
-            let also = if all.len() > 1 {
-                format!(
-                    "; {} would also take them, and the stated order ({}) picks {a}; --alphabet overrides",
-                    all[1..].iter().map(|x| x.name()).collect::<Vec<_>>().join(", "),
-                    candidates.iter().map(|x| x.name()).collect::<Vec<_>>().join(" > ")
-                )
-            } else {
-                String::new()
-            };
-            notes.push(format!("alphabet {a}: {how}{also}"));
-            return Ok(a);
-        }
+            .filter(|l| !is_silence(l) && alphabets.is_symbol(a, l))
+            .count()
+    };
+    let order = || {
+        candidates
+            .iter()
+            .map(|x| x.name())
+            .collect::<Vec<_>>()
+            .join(" > ")
+    };
+    // every label one of its symbols: the first such alphabet in the stated order
+    let exact: Vec<Alphabet> = candidates
+        .iter()
+        .copied()
+        .filter(|&a| takes(a, false))
+        .collect();
+    if let Some(&a) = exact.first() {
+        let also = if exact.len() > 1 {
+            format!(
+                "; {} would also take them, and the stated order ({}) picks {a}; --alphabet overrides",
+                exact[1..].iter().map(|x| x.name()).collect::<Vec<_>>().join(", "),
+                order()
+            )
+        } else {
+            String::new()
+        };
+        notes.push(format!(
+            "alphabet {a}: every label is one of its symbols{also}"
+        ));
+        return Ok(a);
     }
-    // none takes every label: the most likely one, so that the error names the culprit
-    let best = candidates
+    // labels written as runs of symbols ("ˈtʃiːz"): the alphabet that takes them all with
+    // the most single symbols, unless one that fails some labels has far more symbols
+    // (then those labels are errors to show, not strings to split)
+    let best_symbols = candidates
         .iter()
         .copied()
         .filter(|&a| a != Alphabet::DectalkAscky)
         .max_by_key(|&a| {
             (
-                labels
-                    .iter()
-                    .filter(|l| alphabets.resolve(a, l).is_ok())
-                    .count(),
+                symbols_of(a),
                 usize::MAX - candidates.iter().position(|&c| c == a).unwrap_or(0),
             )
-        })
-        .unwrap_or(Alphabet::Arpabet);
+        });
+    let lenient = candidates
+        .iter()
+        .copied()
+        .filter(|&a| a != Alphabet::DectalkAscky && takes(a, true))
+        .max_by_key(|&a| {
+            (
+                symbols_of(a),
+                usize::MAX - candidates.iter().position(|&c| c == a).unwrap_or(0),
+            )
+        });
+    if let Some(a) = lenient {
+        let far_better = best_symbols.filter(|&b| {
+            b != a && symbols_of(b) * 2 > labels.len() && symbols_of(b) >= 2 * symbols_of(a).max(1)
+        });
+        if far_better.is_none() {
+            notes.push(format!(
+                "alphabet {a}: every label is written in its symbols ({} of {} are single symbols)",
+                symbols_of(a),
+                labels.len()
+            ));
+            return Ok(a);
+        }
+    }
+    // none takes every label: the one with the most symbols, so that the error names the
+    // labels that are not
+    let best = best_symbols.unwrap_or(Alphabet::Arpabet);
     notes.push(format!(
-        "alphabet {best}: no alphabet takes every label; {best} takes the most"
+        "alphabet {best}: no alphabet takes every label as symbols; {best} has the most ({} of {})",
+        symbols_of(best),
+        labels.len()
     ));
     Ok(best)
 }

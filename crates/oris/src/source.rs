@@ -560,8 +560,14 @@ fn detect_language(words: &[Word], lexicon: &Lexicon) -> (String, String) {
             ),
         );
     }
+    // a script other than Latin says much even from one word; Latin words need several
+    // and a reliable identification
+    let trusted = |info: &whatlang::Info| {
+        info.script() != whatlang::Script::Latin
+            || (info.is_reliable() && words.len() >= 3 && coverage < 0.5)
+    };
     match whatlang::detect(&text) {
-        Some(info) if info.lang() != whatlang::Lang::Eng && (info.is_reliable() || coverage < 0.3) => (
+        Some(info) if info.lang() != whatlang::Lang::Eng && trusted(&info) => (
             info.lang().code().to_string(),
             format!(
                 "identified from the words as {} (script {}, confidence {:.2}); only {:.0}% are in the English lexicon",

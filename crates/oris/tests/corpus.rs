@@ -161,6 +161,13 @@ fn every_real_file_reads_as_expected() {
                 }
             }
             Err(err) if refused && err.to_string().contains("unknown") => {}
+            // words in other languages need espeak-ng (CI installs it and says so)
+            Err(err)
+                if err.to_string().contains("apt-get install espeak-ng")
+                    && std::env::var_os("ORIS_REQUIRE_ESPEAK").is_none() =>
+            {
+                eprintln!("SKIPPED (espeak-ng not installed): {}", e.path)
+            }
             Err(err) => wrong.push(format!("{}: animate: {err}", e.path)),
         }
     }
