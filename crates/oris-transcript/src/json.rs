@@ -68,12 +68,20 @@ impl J {
     /// A required number field.
     pub fn num(&self, key: &str, cx: &Cx) -> Res<f64> {
         match self.get(key) {
-            Some(v) => v.as_f64().ok_or_else(|| {
-                cx.err(
-                    v.line,
-                    format!("\"{key}\" should be a number, found {}", v.kind()),
-                )
-            }),
+            // some Rhubarb integrations write numbers as strings ("0.40")
+            Some(v) => v
+                .as_f64()
+                .or_else(|| {
+                    v.as_str()
+                        .and_then(|s| s.trim().parse::<f64>().ok())
+                        .filter(|x| x.is_finite())
+                })
+                .ok_or_else(|| {
+                    cx.err(
+                        v.line,
+                        format!("\"{key}\" should be a number, found {}", v.kind()),
+                    )
+                }),
             None => Err(cx.err(self.line, format!("this object has no \"{key}\" number"))),
         }
     }
