@@ -74,7 +74,7 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
             };
             let s = oris::evaluate::stimuli(&character, &output, seed, repeats, &settings)?;
             let d = s.folder.display();
-            println!("{} stimuli in {d}; answer with a class letter:\n  {}\nfill in responses.csv (one row per subject and stimulus), then: oris evaluate score --key {d}/key.csv --responses {d}/responses.csv", s.count, s.classes.join("\n  "));
+            outln!("{} stimuli in {d}; answer with a class letter:\n  {}\nfill in responses.csv (one row per subject and stimulus), then: oris evaluate score --key {d}/key.csv --responses {d}/responses.csv", s.count, s.classes.join("\n  "));
             Ok(())
         }
         What::Score {
@@ -101,9 +101,9 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
 
 fn report(m: Confusion, stem: &std::path::Path) -> Result<()> {
     m.write(stem)?;
-    println!("{}", m.csv_and_svg().0);
+    outln!("{}", m.csv_and_svg().0);
     let stem = stem.display();
-    println!(
+    outln!(
         "recognised: {}  (wrote {stem}.csv, {stem}.svg)",
         m.recognised()
     );

@@ -4,6 +4,8 @@
 //! Exit codes: 0 success; 1 failure while working (an output could not be written); 2 bad
 //! input (unknown muscle, value out of range, malformed rig or mesh, bad arguments).
 
+#[macro_use]
+mod stdout;
 mod animate_cmd;
 mod character_args;
 mod evaluate_cmd;
@@ -89,8 +91,9 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.downcast_ref::<stdout::ClosedPipe>().is_some() => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("oris: error: {e:#}");
+            eprintln!("oris: error: {}", message(&e));
             let input = e.downcast_ref::<InputError>().is_some()
                 || e.downcast_ref::<oris::Error>()
                     .is_some_and(oris::Error::is_input);
@@ -101,6 +104,20 @@ fn main() -> ExitCode {
             }
         }
     }
+}
+
+/// The error and its causes, each said once: a cause whose text the message already holds
+/// (an I/O error quoted by the error that wraps it) is not repeated.
+fn message(e: &anyhow::Error) -> String {
+    let mut text = e.to_string();
+    for cause in e.chain().skip(1) {
+        let c = cause.to_string();
+        if !text.contains(&c) {
+            text.push_str(": ");
+            text.push_str(&c);
+        }
+    }
+    text
 }
 
 #[cfg(test)]

@@ -34,6 +34,6 @@ pub fn run(a: MeasureArgs) -> Result<()> {
         .iter()
         .map(|(n, p)| (n.clone(), measure_pose(&character, p)))
         .collect();
-    print!("{}", format_rows(&rows, &a.format, character.face.height)?);
+    out!("{}", format_rows(&rows, &a.format, character.face.height)?);
     Ok(())
 }

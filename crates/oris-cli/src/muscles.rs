@@ -14,10 +14,14 @@ pub struct MusclesArgs {
 pub fn run(a: MusclesArgs) -> Result<()> {
     let character = crate::character_args::load(&a.face, &LibraryArgs::default())?;
     let rig = &character.rig;
-    println!("{} muscles ({} linear, 1 sphincter) plus jaw rotation; eyelids and gaze beyond the paper.\n", rig.muscle_count(), rig.linear.len());
-    println!(
+    outln!("{} muscles ({} linear, 1 sphincter) plus jaw rotation; eyelids and gaze beyond the paper.\n", rig.muscle_count(), rig.linear.len());
+    outln!(
         "{:<46} {:<10} {:<6} {:>6} {:>5}  does",
-        "control", "kind", "lips", "range", "clamp"
+        "control",
+        "kind",
+        "lips",
+        "range",
+        "clamp"
     );
     for c in &rig.controls {
         let (kind, lips) = match c.kind {
@@ -28,7 +32,7 @@ pub fn run(a: MusclesArgs) -> Result<()> {
             ControlKind::Tongue(_) => ("tongue", "-"),
             ControlKind::GazeYaw | ControlKind::GazePitch => ("gaze", "-"),
         };
-        println!(
+        outln!(
             "{:<46} {:<10} {:<6} {:>6} {:>5}  {}",
             c.name,
             kind,
@@ -51,15 +55,15 @@ pub struct ExpressionsArgs {
 
 pub fn run_expressions(a: ExpressionsArgs) -> Result<()> {
     let lib = crate::character_args::load(&a.face, &a.library)?;
-    println!("Emotions (--emotion NAME[:intensity]):");
+    outln!("Emotions (--emotion NAME[:intensity]):");
     for e in lib.expressions.emotions.values() {
-        println!(
+        outln!(
             "  {:<12} AUs {}",
             e.name,
             if e.aus.is_empty() { "-" } else { &e.aus }
         );
     }
-    println!("\nAction units (--au CODE[:intensity], L/R prefix for one side):");
+    outln!("\nAction units (--au CODE[:intensity], L/R prefix for one side):");
     for au in lib.expressions.aus.values() {
         let muscles: Vec<String> = au
             .posture
@@ -67,11 +71,11 @@ pub fn run_expressions(a: ExpressionsArgs) -> Result<()> {
             .iter()
             .map(|(n, v)| format!("{n} {v}"))
             .collect();
-        println!("  AU{:<3} {:<22} {}", au.code, au.name, muscles.join(", "));
+        outln!("  AU{:<3} {:<22} {}", au.code, au.name, muscles.join(", "));
     }
-    println!("\nVisemes (--viseme CODE[:t]); glides have a start and an end:");
+    outln!("\nVisemes (--viseme CODE[:t]); glides have a start and an end:");
     for v in &lib.visemes.list {
-        println!(
+        outln!(
             "  {:<6} {:<12} {}",
             v.code,
             v.keep.as_deref().unwrap_or("-"),

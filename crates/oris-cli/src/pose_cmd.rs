@@ -39,6 +39,6 @@ pub fn run(a: PoseArgs) -> Result<()> {
     let camera = character.camera(view, opts.aspect(), framing);
     let img = render(&character.face.mesh, &positions, &camera, &opts);
     oris::write_png(&img, &a.output)?;
-    println!("{}", a.output.display());
+    outln!("{}", a.output.display());
     Ok(())
 }

@@ -43,6 +43,6 @@ pub fn run(a: SheetArgs) -> Result<()> {
     let sheet =
         oris::sheet::render_sheet(&character, &poses, &title, view, framing, a.tile, a.columns)?;
     oris::write_png(&sheet, &a.output)?;
-    println!("{}", a.output.display());
+    outln!("{}", a.output.display());
     Ok(())
 }

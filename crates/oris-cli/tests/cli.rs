@@ -357,3 +357,63 @@ fn another_face_mesh_works_through_its_description_and_bad_ones_are_named() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("bad.obj:3"), "{}", stderr(&o));
 }
+
+#[test]
+fn a_closed_pipe_ends_quietly_and_a_full_disk_is_an_error() {
+    use std::process::Stdio;
+    // the reader goes away before oris writes (as `oris muscles | head -0`)
+    let mut child = Command::new(env!("CARGO_BIN_EXE_oris"))
+        .arg("muscles")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+    if Path::new("/dev/full").exists() {
+        let o = Command::new("sh")
+            .arg("-c")
+            .arg(format!(
+                "'{}' muscles > /dev/full",
+                env!("CARGO_BIN_EXE_oris")
+            ))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        assert!(
+            stderr(&o).contains("cannot write to standard output")
+                && !stderr(&o).contains("panicked"),
+            "{}",
+            stderr(&o)
+        );
+    }
+    // (a standard output closed before start, `oris muscles >&-`, cannot be told from
+    // /dev/null: Rust's runtime reopens closed standard descriptors on /dev/null before main)
+}
+
+#[test]
+fn an_io_reason_is_said_once() {
+    let tg =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data/speech/bobby_phones.TextGrid");
+    let o = oris(&[
+        "animate",
+        "-t",
+        tg.to_str().unwrap(),
+        "--curves",
+        "/nonexistent-oris-dir/c.csv",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert_eq!(
+        stderr(&o).matches("os error 2").count(),
+        1,
+        "{}",
+        stderr(&o)
+    );
+    assert!(
+        stderr(&o).contains("/nonexistent-oris-dir/c.csv"),
+        "{}",
+        stderr(&o)
+    );
+}

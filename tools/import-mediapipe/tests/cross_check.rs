@@ -1,6 +1,6 @@
 //! Cross-checks the committed asset (crates/oris-face/assets/mediapipe/canonical_face.obj,
 //! made by tools/import-mediapipe.sh) against MediaPipe's own
-//! canonical_face_model.obj in the shared data folder beside the repository.
+//! canonical_face_model.obj as published, in the repository's data/mediapipe (see data/README.md).
 //!
 //! What was found to be true, and is asserted here:
 //! - positions: same 468 vertices in the same order (within 1e-5; the shared
@@ -11,7 +11,7 @@
 //!   order (its faces use `f v/t` with t != v) and stores v flipped: for every
 //!   vertex, shared (u, v) == asset (u, 1 - v) within 1e-5.
 //!
-//! The shared file is required: if it is missing the test fails, naming the path.
+//! The published file is required: if it is missing the test fails, naming the path.
 
 use std::collections::HashMap;
 
@@ -21,7 +21,7 @@ const ASSET: &str = concat!(
 );
 const SHARED: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/mediapipe/canonical_face_model.obj"
+    "/../../data/mediapipe/canonical_face_model.obj"
 );
 
 const TOL: f64 = 1e-5;
@@ -36,9 +36,8 @@ struct Obj {
 }
 
 fn parse(path: &str) -> Obj {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| {
-        panic!("cannot read {path}: {e} (the cross-check needs this file; CI lays shared/ beside the clone)")
-    });
+    let text = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("cannot read {path}: {e} (the cross-check needs this file)"));
     let mut obj = Obj {
         v: vec![],
         vt: vec![],
