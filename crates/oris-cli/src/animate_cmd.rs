@@ -6,13 +6,13 @@ use crate::input_error;
 use anyhow::Result;
 use clap::Args;
 use oris::speech::phoneme::Alphabet;
-use oris::speech::timeline::{EyeOptions, Mode};
+use oris::speech::timeline::{EmotionTrack, EyeOptions, Mode};
 use oris::speech::viseme::BlendMode;
 use oris::{
     tracks, Curves, LipPlot, Performance, PerformanceOptions, Quality, Sink, Speech,
     TranscriptOptions, Video, VideoSettings,
 };
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct AnimateArgs {
@@ -20,17 +20,21 @@ pub struct AnimateArgs {
     #[arg(long, short = 't')]
     pub transcript: PathBuf,
     #[command(flatten)]
+    pub reading: TranscriptArgs,
+    #[command(flatten)]
     pub common: CommonArgs,
 }
 
 #[derive(Args)]
 pub struct DemoArgs {
     #[command(flatten)]
+    pub reading: TranscriptArgs,
+    #[command(flatten)]
     pub common: CommonArgs,
 }
 
 #[derive(Args)]
-pub struct CommonArgs {
+pub struct TranscriptArgs {
     /// The speech audio (WAV, FLAC, OGG, MP3): sets the duration and is muxed into the video.
     #[arg(long, short = 'a')]
     pub audio: Option<PathBuf>,
@@ -59,6 +63,14 @@ pub struct CommonArgs {
     /// identified from the words, English when unsure.
     #[arg(long)]
     pub language: Option<String>,
+    /// Seconds, when there is no audio (default: the end of the transcription).
+    #[arg(long)]
+    pub duration: Option<f64>,
+}
+
+/// How a performance is made and where it goes (every speech source shares these).
+#[derive(Args)]
+pub struct CommonArgs {
     /// An emotion track, NAME[:WEIGHT][@START-END[/ONSET[/OFFSET]]] (repeatable, may overlap;
     /// seconds; ramps default to 0.25 s; without @ the whole utterance).
     #[arg(
@@ -81,9 +93,6 @@ pub struct CommonArgs {
     pub blend: String,
     #[arg(long, default_value_t = 30.0)]
     pub fps: f64,
-    /// Seconds, when there is no audio (default: the end of the transcription).
-    #[arg(long)]
-    pub duration: Option<f64>,
     /// Seed of the blinks and saccades.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -130,8 +139,13 @@ pub struct CommonArgs {
 }
 
 pub fn run_animate(a: AnimateArgs) -> Result<()> {
-    run(a.common, "animation.mp4", |opts, audio| {
-        Speech::from_transcript_file(&a.transcript, audio, opts)
+    let opts = transcript_options(&a.reading)?;
+    let audio = a.reading.audio.clone();
+    run(a.common, "animation.mp4", |_| {
+        Ok((
+            Speech::from_transcript_file(&a.transcript, audio.as_deref(), &opts)?,
+            vec![],
+        ))
     })
 }
 
@@ -145,10 +159,14 @@ pub fn run_demo(a: DemoArgs) -> Result<()> {
         c.output = Some("demo.mp4".into());
         c.plot = Some("demo_lips.svg".into());
     }
-    run(c, "demo.mp4", |opts, audio| Speech::demo(audio, opts))
+    let opts = transcript_options(&a.reading)?;
+    let audio = a.reading.audio.clone();
+    run(c, "demo.mp4", |_| {
+        Ok((Speech::demo(audio.as_deref(), &opts)?, vec![]))
+    })
 }
 
-fn transcript_options(c: &CommonArgs) -> Result<TranscriptOptions> {
+fn transcript_options(c: &TranscriptArgs) -> Result<TranscriptOptions> {
     let alphabet = match &c.alphabet {
         Some(s) => Some(
             s.parse::<Alphabet>()
@@ -168,18 +186,19 @@ fn transcript_options(c: &CommonArgs) -> Result<TranscriptOptions> {
     })
 }
 
-/// The options are checked first, then the character is loaded, then the speech read.
-fn run(
+/// The options are checked first, then the character is loaded, then the speech made (with
+/// the emotion tracks its source asks for, e.g. a text's marks).
+pub fn run(
     c: CommonArgs,
     default_output: &str,
-    speech: impl FnOnce(&TranscriptOptions, Option<&Path>) -> oris::Result<Speech>,
+    speech: impl FnOnce(&oris::Character) -> oris::Result<(Speech, Vec<EmotionTrack>)>,
 ) -> Result<()> {
     let view = parse_view(&c.view)?;
     let mode: Mode = c.mode.parse().map_err(input_error)?;
     let blend: BlendMode = c.blend.parse().map_err(input_error)?;
     let framing: oris::Framing = c.frame.parse()?;
     let character = crate::character_args::load(&c.face, &c.library)?;
-    let speech = speech(&transcript_options(&c)?, c.audio.as_deref())?;
+    let (speech, marked) = speech(&character)?;
     let mut tracks = c
         .emotions
         .iter()
@@ -191,6 +210,7 @@ fn run(
     if let Some(p) = &c.emotion_tracks {
         tracks.extend(tracks::track_file(p, &character.expressions)?);
     }
+    tracks.extend(marked);
     let options = PerformanceOptions {
         fps: c.fps,
         mode,

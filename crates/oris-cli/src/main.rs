@@ -13,6 +13,7 @@ mod measure_cmd;
 mod muscles;
 mod pose_cmd;
 mod posture_args;
+mod say_cmd;
 mod sheet_cmd;
 
 use clap::{Parser, Subcommand};
@@ -33,6 +34,8 @@ struct Cli {
 enum Command {
     /// Animate a transcription (with its audio) into a talking video, curves and a lip plot.
     Animate(animate_cmd::AnimateArgs),
+    /// Say a line of text: a talking face with its synthesized voice (flite).
+    Say(say_cmd::SayArgs),
     /// The paper's example, "one five zero zero six", happy, from an embedded transcription.
     Demo(animate_cmd::DemoArgs),
     /// The perceptual evaluation of the paper (Table 2 classes): stimuli, scoring, model observer.
@@ -82,6 +85,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Animate(a) => animate_cmd::run_animate(a),
         Command::Demo(a) => animate_cmd::run_demo(a),
+        Command::Say(a) => say_cmd::run_say(a),
         Command::Evaluate(a) => evaluate_cmd::run(a),
         Command::Pose(a) => pose_cmd::run(a),
         Command::Sheet(a) => sheet_cmd::run(a),

@@ -24,6 +24,10 @@ pub enum Error {
     /// could not be written, ...).
     #[error(transparent)]
     Media(#[from] oris_media::MediaError),
+    /// A program oris needs (a synthesizer) is missing or failed; the message names the
+    /// package to install.
+    #[error("{0}")]
+    Missing(String),
     /// A PNG could not be encoded or written.
     #[error(transparent)]
     Png(#[from] oris_render::WritePngError),

@@ -95,7 +95,7 @@ pub fn stimuli(
     let mut order: Vec<String> = t2
         .class
         .keys()
-        .flat_map(|k| std::iter::repeat_n(k.clone(), repeats.max(1)))
+        .flat_map(|k| std::iter::repeat(k.clone()).take(repeats.max(1)))
         .collect();
     let mut rng = oris_speech::timeline::rng::Rng::new(seed);
     for i in (1..order.len()).rev() {

@@ -71,6 +71,7 @@ pub mod reading;
 pub mod sheet;
 pub mod sink;
 mod source;
+pub mod synth;
 pub mod tracks;
 pub mod video;
 
@@ -79,7 +80,8 @@ pub use error::{write_atomic, write_png, Error, Result};
 pub use evaluate::Confusion;
 pub use performance::{Performance, PerformanceOptions};
 pub use sink::{CurveFormat, Curves, LipPlot, Sink, Video};
-pub use source::{labels_of, Speech, TranscriptOptions, Word, DEMO_TRANSCRIPT};
+pub use source::{labels_of, textgrid_of, Speech, TranscriptOptions, Word, DEMO_TRANSCRIPT};
+pub use synth::{Flite, Synthesizer, TextOptions};
 pub use video::{Quality, Split, VideoJob, VideoReport, VideoSettings};
 
 /// The layers below, re-exported for callers that go further than the pipeline.

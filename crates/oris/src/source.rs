@@ -586,3 +586,33 @@ fn detect_language(words: &[Word], lexicon: &Lexicon) -> (String, String) {
         ),
     }
 }
+
+/// The speech as a Praat TextGrid: tier `words` (when known) and tier `phones` (the
+/// inventory's DECtalk codes; silence as empty intervals).
+pub fn textgrid_of(speech: &Speech) -> String {
+    use oris_transcript::{Format, Tier, TierKind};
+    let mut t = Transcript::new(Format::TextGrid);
+    if !speech.words.is_empty() {
+        let mut w = Tier::new("words", TierKind::Words);
+        let mut at = 0.0;
+        for word in &speech.words {
+            if word.start > at + 1e-9 {
+                w.segments.push(Segment::new(at, word.start, ""));
+            }
+            w.segments
+                .push(Segment::new(word.start, word.end, word.text.clone()));
+            at = word.end;
+        }
+        if speech.duration > at + 1e-9 {
+            w.segments.push(Segment::new(at, speech.duration, ""));
+        }
+        t.tiers.push(w);
+    }
+    let mut p = Tier::new("phones", TierKind::Phones);
+    for ph in &speech.phones {
+        let label = if ph.code == "_" { "" } else { ph.code.as_str() };
+        p.segments.push(Segment::new(ph.start, ph.end, label));
+    }
+    t.tiers.push(p);
+    oris_transcript::write_textgrid(&t)
+}

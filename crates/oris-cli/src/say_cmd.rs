@@ -1,0 +1,87 @@
+//! `oris say`: a line of text (with marks for emotions and pauses) to a talking face with
+//! its voice, through a synthesizer found at run time (flite for English).
+
+use crate::animate_cmd::{run, CommonArgs};
+use crate::input_error;
+use anyhow::Result;
+use clap::Args;
+use oris::{Flite, Speech, TextOptions};
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct SayArgs {
+    /// What to say; marks: [happiness 0.6] (an emotion from the next word), [neutral],
+    /// [pause 300ms].
+    pub text: Option<String>,
+    /// Read the text from a file instead.
+    #[arg(long, value_name = "FILE")]
+    pub text_file: Option<PathBuf>,
+    /// The voice (flite: kal, kal16, awb, rms, slt).
+    #[arg(long)]
+    pub voice: Option<String>,
+    /// Speaking rate, words per minute (flite's own is about 170).
+    #[arg(long, value_name = "WPM")]
+    pub rate: Option<f64>,
+    /// The language (BCP-47); flite speaks English (en, en-US); others need espeak-ng's
+    /// library, not yet wired in.
+    #[arg(long)]
+    pub language: Option<String>,
+    /// Keep the synthesized speech as a WAV file.
+    #[arg(long, value_name = "FILE.wav")]
+    pub audio_out: Option<PathBuf>,
+    /// Write the phones and words as a Praat TextGrid (tiers `words` and `phones`).
+    #[arg(long, value_name = "FILE.TextGrid")]
+    pub phones: Option<PathBuf>,
+    #[command(flatten)]
+    pub common: CommonArgs,
+}
+
+pub fn run_say(a: SayArgs) -> Result<()> {
+    let text = match (&a.text, &a.text_file) {
+        (Some(t), None) => t.clone(),
+        (None, Some(f)) => std::fs::read_to_string(f)
+            .map_err(|e| input_error(format!("{}: cannot read: {e}", f.display())))?,
+        (Some(_), Some(_)) => return Err(input_error("give the text or --text-file, not both")),
+        (None, None) => return Err(input_error("give the text to say, or --text-file")),
+    };
+    if let Some(l) = &a.language {
+        if !l.to_lowercase().starts_with("en") {
+            return Err(input_error(format!(
+                "--language {l}: flite speaks English only; other languages need espeak-ng's library (not yet)"
+            )));
+        }
+    }
+    if let Some(p) = &a.phones {
+        if !p.to_string_lossy().to_lowercase().ends_with(".textgrid") {
+            return Err(input_error(format!(
+                "{}: --phones must end in .TextGrid",
+                p.display()
+            )));
+        }
+    }
+    let flite = Flite::find()?;
+    // the speech is written beside the outputs when it is not to be kept
+    let keep = a.audio_out.clone();
+    let scratch = tempfile::Builder::new()
+        .prefix(".oris-say-")
+        .suffix(".wav")
+        .tempfile_in(".")
+        .map_err(|e| anyhow::anyhow!("cannot make a temporary WAV here: {e}"))?
+        .into_temp_path();
+    let wav: PathBuf = keep.clone().unwrap_or_else(|| scratch.to_path_buf());
+    let options = TextOptions {
+        voice: a.voice.clone(),
+        rate: a.rate,
+    };
+    let phones_out = a.phones.clone();
+    run(a.common, "speech.mp4", |character| {
+        let (speech, tracks) =
+            Speech::from_text(&text, &options, &flite, &character.expressions, &wav)?;
+        if let Some(p) = &phones_out {
+            oris::write_atomic(p, oris::textgrid_of(&speech).as_bytes())?;
+        }
+        Ok((speech, tracks))
+    })?;
+    drop(scratch);
+    Ok(())
+}

@@ -1,0 +1,164 @@
+//! `oris say` end to end: a video as long as its speech, the phones as a TextGrid that
+//! oris reads back, bad marks and a missing synthesizer.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("oris-say-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn run(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_oris"));
+    c.args(args).current_dir(tmp(""));
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().unwrap()
+}
+
+fn err(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn have(program: &str, require: &str) -> bool {
+    let ok = Command::new(program)
+        .arg(if program == "flite" {
+            "-lv"
+        } else {
+            "-version"
+        })
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !ok && std::env::var_os(require).is_some() {
+        panic!("{program} not found and {require} is set");
+    }
+    if !ok {
+        eprintln!("SKIPPED: {program} not installed");
+    }
+    ok
+}
+
+#[test]
+fn say_makes_a_video_as_long_as_its_speech_and_a_textgrid_oris_reads_back() {
+    if !have("flite", "ORIS_REQUIRE_FLITE") {
+        return;
+    }
+    let (wav, tg, csv) = (tmp("s.wav"), tmp("s.TextGrid"), tmp("s.csv"));
+    let o = run(
+        &[
+            "say",
+            "[happiness 0.5] Peter picked a bunch of berries.",
+            "--audio-out",
+            wav.to_str().unwrap(),
+            "--phones",
+            tg.to_str().unwrap(),
+            "--curves",
+            csv.to_str().unwrap(),
+            "--quiet",
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let audio = std::fs::read(&wav).unwrap();
+    // 16 kHz mono 16-bit: the samples after the 44-byte header
+    let seconds = (audio.len() - 44) as f64 / 2.0 / 16000.0;
+    let frames = std::fs::read_to_string(&csv).unwrap().lines().count() - 1;
+    assert!(
+        (frames as f64 / 30.0 - seconds).abs() <= 1.0 / 30.0,
+        "{frames} frames for {seconds} s"
+    );
+    // the TextGrid holds words and phones and animates to the same length
+    let text = std::fs::read_to_string(&tg).unwrap();
+    assert!(
+        text.contains("\"words\"") && text.contains("\"phones\"") && text.contains("\"berries\"")
+    );
+    let back = tmp("back.csv");
+    let o = run(
+        &[
+            "animate",
+            "-t",
+            tg.to_str().unwrap(),
+            "--curves",
+            back.to_str().unwrap(),
+            "--quiet",
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let n = std::fs::read_to_string(&back).unwrap().lines().count() - 1;
+    assert!((n as i64 - frames as i64).abs() <= 1, "{n} vs {frames}");
+    // no scratch WAV is left behind in the working folder
+    let left: Vec<_> = std::fs::read_dir(tmp(""))
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with(".oris-say-"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+    // a video through ffmpeg lasts as long as the speech (to one frame)
+    if !have("ffprobe", "ORIS_REQUIRE_FFMPEG") {
+        return;
+    }
+    let mp4 = tmp("s.mp4");
+    let o = run(
+        &[
+            "say",
+            "Maybe a pumpkin pie.",
+            "--size",
+            "160x120",
+            "-o",
+            mp4.to_str().unwrap(),
+            "-q",
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let probe = |what: &str| -> f64 {
+        let o = Command::new("ffprobe")
+            .args([
+                "-v",
+                "error",
+                "-select_streams",
+                what,
+                "-show_entries",
+                "stream=duration",
+                "-of",
+                "csv=p=0",
+            ])
+            .arg(&mp4)
+            .output()
+            .unwrap();
+        String::from_utf8_lossy(&o.stdout).trim().parse().unwrap()
+    };
+    let (v, a) = (probe("v:0"), probe("a:0"));
+    assert!(
+        (v - a).abs() <= 1.0 / 30.0 + 0.025,
+        "video {v} s, audio {a} s"
+    );
+}
+
+#[test]
+fn bad_marks_exit_2_naming_the_column_and_a_missing_synthesizer_exits_1() {
+    let o = run(&["say", "Hello [glee] you", "--curves", "x.csv"], &[]);
+    if have("flite", "ORIS_REQUIRE_FLITE") {
+        assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+        assert!(
+            err(&o).contains("column 7") && err(&o).contains("unknown mark 'glee'"),
+            "{}",
+            err(&o)
+        );
+    }
+    let o = run(
+        &["say", "Hello", "--curves", "x.csv"],
+        &[("ORIS_FLITE", "/nonexistent/flite")],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", err(&o));
+    assert!(err(&o).contains("apt-get install flite"), "{}", err(&o));
+    let o = run(
+        &["say", "Hallo", "--language", "de", "--curves", "x.csv"],
+        &[],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+}

@@ -1,0 +1,431 @@
+//! Text to speech as a speech source: a line of dialogue (with marks for emotions and
+//! pauses) becomes audio with its phones timed by the synthesizer itself.
+//!
+//! Contract: [`Speech::from_text`] splits the text at its marks ([`parse_marks`]), has a
+//! [`Synthesizer`] speak each stretch of words, joins the audio with the pauses asked for,
+//! and takes every phone's times from the synthesizer exactly (offset by where its stretch
+//! starts; never re-estimated). An emotion mark starts its emotion at the first phone after
+//! it and holds it until the next emotion mark. Words are placed on the phones through the
+//! lexicon. Synthesizers are programs found at run time; a missing one is an error naming
+//! the package to install. Flite is the one here; another (Piper, espeak-ng's library
+//! behind a helper program, a cloud voice) implements [`Synthesizer`].
+
+use crate::error::{Error, Result};
+use crate::source::{Speech, Word};
+use oris_media::Audio;
+use oris_speech::expression::Expressions;
+use oris_speech::phoneme::{Alphabet, Alphabets, Inventory};
+use oris_speech::pronounce::Lexicon;
+use oris_speech::speech::{resolve_phones, Label};
+use oris_speech::timeline::EmotionTrack;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// What a synthesizer gives for one stretch of text.
+#[derive(Clone, Debug)]
+pub struct Synthesis {
+    /// The speech.
+    pub audio: Audio,
+    /// Every phone with its start and end (seconds from the audio's start), in `alphabet`.
+    pub phones: Vec<(f64, f64, String)>,
+    /// The alphabet of the phone names.
+    pub alphabet: Alphabet,
+}
+
+/// A text-to-speech engine that reports the phones it speaks and their times.
+pub trait Synthesizer {
+    /// Its name, for messages ("flite").
+    fn name(&self) -> &str;
+    /// Speak `text` (plain words, no marks) with a voice at a rate (words per minute).
+    fn synthesize(
+        &self,
+        text: &str,
+        voice: Option<&str>,
+        rate_wpm: Option<f64>,
+    ) -> Result<Synthesis>;
+}
+
+/// Flite (Debian `flite`, BSD-style licence), run as a program: `flite -voice V -psdur -t
+/// TEXT -o out.wav` prints every phone with its end time (lower-case ARPAbet, `pau` for
+/// silence). Voices kal, kal16, awb, rms, slt (the default).
+pub struct Flite {
+    program: PathBuf,
+}
+
+/// Environment variable naming the flite executable.
+pub const FLITE_ENV: &str = "ORIS_FLITE";
+
+/// Flite's own speaking rate, in words per minute, that `--rate` is relative to.
+pub const FLITE_WPM: f64 = 170.0;
+
+impl Flite {
+    /// Flite from `$ORIS_FLITE`, else `flite` on PATH; an error naming the package if
+    /// neither is there.
+    pub fn find() -> Result<Flite> {
+        let from_env = std::env::var_os(FLITE_ENV).filter(|v| !v.is_empty());
+        let program = match from_env {
+            Some(p) => Some(PathBuf::from(p)).filter(|p| p.is_file()),
+            None => std::env::var_os("PATH").and_then(|path| {
+                std::env::split_paths(&path)
+                    .map(|d| d.join("flite"))
+                    .find(|p| p.is_file())
+            }),
+        };
+        program.map(|program| Flite { program }).ok_or_else(|| {
+            Error::Missing(format!(
+                "flite was not found: install it (apt-get install {}) or set {FLITE_ENV}",
+                oris_media::package_of("flite")
+            ))
+        })
+    }
+}
+
+/// Parse flite's `-psdur` output: `phone:end phone:end ...` (seconds).
+pub fn parse_psdur(text: &str) -> Result<Vec<(String, f64)>> {
+    text.split_whitespace()
+        .map(|item| {
+            let (p, t) = item
+                .rsplit_once(':')
+                .ok_or_else(|| Error::Input(format!("flite printed '{item}', not phone:time")))?;
+            let t: f64 = t
+                .parse()
+                .ok()
+                .filter(|t: &f64| t.is_finite() && *t >= 0.0)
+                .ok_or_else(|| Error::Input(format!("flite printed '{item}': bad time")))?;
+            Ok((p.to_string(), t))
+        })
+        .collect()
+}
+
+impl Synthesizer for Flite {
+    fn name(&self) -> &str {
+        "flite"
+    }
+
+    fn synthesize(
+        &self,
+        text: &str,
+        voice: Option<&str>,
+        rate_wpm: Option<f64>,
+    ) -> Result<Synthesis> {
+        let dir = tempfile::tempdir().map_err(|e| Error::Write {
+            path: std::env::temp_dir(),
+            source: e,
+        })?;
+        let wav = dir.path().join("speech.wav");
+        let mut cmd = Command::new(&self.program);
+        cmd.args(["-voice", voice.unwrap_or("slt"), "-psdur"]);
+        if let Some(r) = rate_wpm {
+            if !(r.is_finite() && (40.0..=600.0).contains(&r)) {
+                return Err(Error::input(format!(
+                    "--rate {r}: give 40 to 600 words per minute"
+                )));
+            }
+            cmd.args(["--setf", &format!("duration_stretch={:.4}", FLITE_WPM / r)]);
+        }
+        cmd.arg("-t").arg(text).arg("-o").arg(&wav);
+        let out = cmd
+            .output()
+            .map_err(|e| Error::Missing(format!("cannot run {}: {e}", self.program.display())))?;
+        if !out.status.success() || !wav.is_file() {
+            let why = String::from_utf8_lossy(&out.stderr).trim().to_string();
+            return Err(
+                if why.contains("not a known voice") || why.contains("voice") {
+                    Error::input(format!(
+                        "flite: unknown voice '{}' (kal, kal16, awb, rms, slt): {why}",
+                        voice.unwrap_or("slt")
+                    ))
+                } else {
+                    Error::Missing(format!("flite failed: {why}"))
+                },
+            );
+        }
+        let audio = oris_media::read_audio(&wav)?;
+        let ends = parse_psdur(&String::from_utf8_lossy(&out.stdout))?;
+        let mut phones = Vec::with_capacity(ends.len());
+        let mut t = 0.0;
+        for (p, end) in ends {
+            let end = end.max(t);
+            phones.push((t, end, p));
+            t = end;
+        }
+        // flite prints milliseconds, and the wave it writes can stop a few milliseconds into
+        // the closing pause: the audio decides where the last phone (that pause) ends
+        let d = audio.duration();
+        while phones.len() > 1 && phones.last().is_some_and(|p| p.0 >= d && p.2 == "pau") {
+            phones.pop();
+        }
+        if let Some(last) = phones.last_mut() {
+            if (last.1 - d).abs() <= 0.0015 || (last.2 == "pau" && last.1 > d) {
+                last.1 = d;
+            }
+        }
+        Ok(Synthesis {
+            audio,
+            phones,
+            alphabet: Alphabet::Arpabet,
+        })
+    }
+}
+
+/// A piece of marked-up text.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Piece {
+    /// Words to speak.
+    Text(String),
+    /// Silence, seconds.
+    Pause(f64),
+    /// An emotion from the next word on (`neutral` ends the emotions), at a weight 0..1.
+    Emotion(String, f32),
+}
+
+/// Split text at its marks: `[happiness 0.6]`, `[sadness]` (weight 1), `[neutral]`,
+/// `[pause 300ms]`, `[pause 0.5s]`, `[pause 1]` (seconds). A bad mark is an error naming its
+/// column (1-based, in characters).
+pub fn parse_marks(text: &str, emotions: &Expressions) -> Result<Vec<Piece>> {
+    let mut out = Vec::new();
+    let mut rest = String::new();
+    let chars: Vec<char> = text.chars().collect();
+    let mut i = 0;
+    while i < chars.len() {
+        let c = chars[i];
+        if c != '[' {
+            if c == ']' {
+                return Err(Error::input(format!("column {}: ']' without '['", i + 1)));
+            }
+            rest.push(c);
+            i += 1;
+            continue;
+        }
+        let col = i + 1;
+        let close = chars[i..]
+            .iter()
+            .position(|&x| x == ']')
+            .map(|k| i + k)
+            .ok_or_else(|| Error::input(format!("column {col}: '[' without ']'")))?;
+        let mark: String = chars[i + 1..close].iter().collect();
+        let fields: Vec<&str> = mark.split_whitespace().collect();
+        let bad = |why: String| Error::input(format!("column {col}: mark [{mark}]: {why}"));
+        if !rest.trim().is_empty() {
+            out.push(Piece::Text(rest.trim().to_string()));
+        }
+        rest.clear();
+        match fields.as_slice() {
+            ["pause", d] => {
+                let secs = if let Some(ms) = d.strip_suffix("ms") {
+                    ms.parse::<f64>().map(|x| x / 1000.0)
+                } else {
+                    d.trim_end_matches('s').parse::<f64>()
+                }
+                .ok()
+                .filter(|x| x.is_finite() && *x >= 0.0 && *x <= 60.0)
+                .ok_or_else(|| bad(format!("'{d}' is not a duration (300ms, 0.5s) up to 60 s")))?;
+                out.push(Piece::Pause(secs));
+            }
+            ["neutral"] => out.push(Piece::Emotion("neutral".into(), 0.0)),
+            [name] | [name, _] => {
+                let weight = match fields.get(1) {
+                    Some(w) => w
+                        .parse::<f32>()
+                        .ok()
+                        .filter(|x| (0.0..=1.0).contains(x))
+                        .ok_or_else(|| bad(format!("'{w}' is not a weight 0..1")))?,
+                    None => 1.0,
+                };
+                if !emotions.emotions.contains_key(*name) {
+                    return Err(bad(format!(
+                        "unknown mark '{name}' (pause, neutral, or an emotion: {})",
+                        emotions
+                            .emotions
+                            .keys()
+                            .cloned()
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )));
+                }
+                out.push(Piece::Emotion(name.to_string(), weight));
+            }
+            _ => {
+                return Err(bad(
+                    "expected [EMOTION WEIGHT], [neutral] or [pause 300ms]".into()
+                ))
+            }
+        }
+        i = close + 1;
+    }
+    if !rest.trim().is_empty() {
+        out.push(Piece::Text(rest.trim().to_string()));
+    }
+    if !out.iter().any(|p| matches!(p, Piece::Text(_))) {
+        return Err(Error::input("the text has no words to say"));
+    }
+    Ok(out)
+}
+
+/// How to speak text.
+#[derive(Clone, Debug, Default)]
+pub struct TextOptions {
+    /// The synthesizer's voice (flite: kal, kal16, awb, rms, slt).
+    pub voice: Option<String>,
+    /// Words per minute.
+    pub rate: Option<f64>,
+}
+
+impl Speech {
+    /// Speak marked-up text: the speech (audio written to `audio_out`, a WAV) and the
+    /// emotion tracks its marks ask for.
+    pub fn from_text(
+        text: &str,
+        options: &TextOptions,
+        synth: &dyn Synthesizer,
+        expressions: &Expressions,
+        audio_out: &Path,
+    ) -> Result<(Speech, Vec<EmotionTrack>)> {
+        let pieces = parse_marks(text, expressions)?;
+        let mut audio: Option<Audio> = None;
+        let mut labels: Vec<Label> = Vec::new();
+        let mut marks: Vec<(f64, String, f32)> = Vec::new();
+        let mut pending: Option<(String, f32)> = None;
+        let mut spoken: Vec<String> = Vec::new();
+        for piece in &pieces {
+            let now = audio.as_ref().map_or(0.0, |a| a.duration());
+            match piece {
+                Piece::Pause(s) => {
+                    let a = audio.get_or_insert_with(|| silence(16000, 0.0));
+                    let n = (s * a.sample_rate as f64).round() as usize * a.channels as usize;
+                    a.samples.extend(std::iter::repeat(0.0).take(n));
+                }
+                Piece::Emotion(name, w) => pending = Some((name.clone(), *w)),
+                Piece::Text(words) => {
+                    let s = synth.synthesize(words, options.voice.as_deref(), options.rate)?;
+                    // the emotion starts with the first sound after its mark
+                    if let Some((name, w)) = pending.take() {
+                        let first = s.phones.iter().find(|p| p.2 != "pau").map_or(0.0, |p| p.0);
+                        marks.push((now + first, name, w));
+                    }
+                    for (a, b, p) in &s.phones {
+                        labels.push(Label {
+                            start: now + a,
+                            end: now + b,
+                            text: p.clone(),
+                            location: format!("{} phone {}", synth.name(), labels.len() + 1),
+                        });
+                    }
+                    spoken.push(words.clone());
+                    match &mut audio {
+                        None => audio = Some(s.audio),
+                        Some(a) => {
+                            if a.sample_rate != s.audio.sample_rate {
+                                return Err(Error::Missing(format!(
+                                    "{} changed its sample rate between stretches",
+                                    synth.name()
+                                )));
+                            }
+                            a.samples.extend_from_slice(&s.audio.samples);
+                        }
+                    }
+                }
+            }
+        }
+        let audio = audio.expect("the text has words");
+        let duration = audio.duration();
+        let (phones, alphabet) = resolve_phones(
+            &labels,
+            Some(Alphabet::Arpabet),
+            Alphabets::dectalk(),
+            Inventory::dectalk(),
+            Some(duration),
+        )
+        .map_err(|e| Error::Missing(format!("{}: {e}", synth.name())))?;
+        let words = place_words(&spoken.join(" "), &labels, Lexicon::cmudict());
+        let tracks = emotion_tracks(&marks, duration, expressions)?;
+        oris_media::write_wav_atomic(&audio, audio_out)?;
+        let notes = vec![format!(
+            "{}: {} phones, {:.2} s, phone times from the synthesizer",
+            synth.name(),
+            phones.len(),
+            duration
+        )];
+        Ok((
+            Speech {
+                phones,
+                words,
+                duration,
+                alphabet,
+                name: format!("\"{}\"", text.chars().take(40).collect::<String>()),
+                notes,
+                audio: Some((audio, audio_out.to_path_buf())),
+            },
+            tracks,
+        ))
+    }
+}
+
+fn silence(rate: u32, seconds: f64) -> Audio {
+    Audio {
+        sample_rate: rate,
+        channels: 1,
+        samples: vec![0.0; (seconds * rate as f64) as usize],
+    }
+}
+
+/// Emotion marks to tracks: each from its start to the next mark, ramping 0.25 s.
+fn emotion_tracks(
+    marks: &[(f64, String, f32)],
+    duration: f64,
+    expressions: &Expressions,
+) -> Result<Vec<EmotionTrack>> {
+    let mut tracks = Vec::new();
+    for (k, (start, name, w)) in marks.iter().enumerate() {
+        if name == "neutral" {
+            continue;
+        }
+        let end = marks.get(k + 1).map_or(duration, |m| m.0).max(*start);
+        let ramp = 0.25f64.min((end - start) / 3.0);
+        tracks.push(EmotionTrack {
+            posture: expressions.emotion(name, 1.0)?,
+            weight: *w,
+            start: *start,
+            end,
+            onset: ramp,
+            offset: if k + 1 < marks.len() { ramp } else { 0.0 },
+        });
+    }
+    Ok(tracks)
+}
+
+/// The words of the text on the synthesizer's phones: each word takes as many speech phones
+/// as its first CMUdict pronunciation has (a word the lexicon lacks takes what is left up
+/// to the next pause).
+fn place_words(text: &str, phones: &[Label], lexicon: &Lexicon) -> Vec<Word> {
+    let speech: Vec<&Label> = phones.iter().filter(|p| p.text != "pau").collect();
+    let mut out = Vec::new();
+    let mut k = 0;
+    for w in text.split_whitespace() {
+        if oris_speech::pronounce::normalise(w).is_empty() || k >= speech.len() {
+            continue;
+        }
+        let n = lexicon
+            .pronunciations(w)
+            .map(|p| p[0].len())
+            .unwrap_or_else(|| {
+                // up to the next pause
+                let mut j = k;
+                while j + 1 < speech.len() && speech[j + 1].start <= speech[j].end + 1e-6 {
+                    j += 1;
+                }
+                j + 1 - k
+            })
+            .max(1);
+        let last = (k + n).min(speech.len()) - 1;
+        out.push(Word {
+            start: speech[k].start,
+            end: speech[last].end,
+            text: w
+                .trim_matches(|c: char| !c.is_alphanumeric() && c != '\'')
+                .to_string(),
+        });
+        k = last + 1;
+    }
+    out
+}
