@@ -76,7 +76,12 @@ fn json(t: &str) -> Option<Format> {
             let first = root.as_arr().and_then(|a| a.first()).unwrap_or(root);
             if root.has("mouthCues") {
                 Some(Format::RhubarbJson)
-            } else if root.has("words") && (root.has("transcript") || gentle_words(root)) {
+            } else if root.has("words") && (root.has("transcript") || gentle_words(root))
+                || root.has("tokens") && root.has("transcript")
+                || first.has("k_word")
+            {
+                // Gentle: `words` today; `tokens` in late 2015; a bare list of
+                // `{word, k_word, start, duration}` at first
                 Some(Format::GentleJson)
             } else if first.has("b") && first.has("d") && (first.has("w") || first.has("t")) {
                 Some(Format::PocketsphinxJson)

@@ -9,7 +9,10 @@
 //! * Gentle: `{"transcript": ..., "words": [{"case": "success", "start",
 //!   "end", "word", "phones": [{"phone": "dh_B", "duration"}]}]}`. Words that
 //!   were not aligned are skipped; phones run back to back from the word's
-//!   start and lose their position suffix (`_B`, `_I`, `_E`, `_S`).
+//!   start and lose their position suffix (`_B`, `_I`, `_E`, `_S`); Gentle's `oov`
+//!   phone (a word outside its lexicon) becomes `spn`. The late-2015 form has the same
+//!   words under `tokens`; the first form was a bare list of `{"word", "k_word", "start",
+//!   "duration"}` (words only; entries without a start, or with `fail`, were not aligned).
 
 use crate::json::{parse_all, J};
 use crate::{Cx, Format, Res, Segment, Tier, TierKind, Transcript};
@@ -95,9 +98,32 @@ pub(crate) fn parse_gentle(text: &str, cx: &Cx) -> Res<Transcript> {
     let root = &values[0];
     let mut words = Tier::new("words", TierKind::Words);
     let mut phones = Tier::new("phones", TierKind::Phones);
-    for w in root.arr("words", cx)? {
+    if let Some(list) = root.as_arr() {
+        // the first form: words only, with start and duration
+        for w in list {
+            if w.has("fail") || !w.has("start") || !w.has("word") {
+                continue;
+            }
+            let start = w.num("start", cx)?;
+            let d = w.num("duration", cx)?;
+            if d < 0.0 {
+                return Err(cx.err(w.line, format!("a word has a negative duration {d}")));
+            }
+            words.segments.push(Segment {
+                start,
+                end: start + d,
+                label: w.string("word", cx)?,
+                line: w.line,
+            });
+        }
+        let mut t = Transcript::new(Format::GentleJson);
+        t.tiers = vec![words];
+        return Ok(t);
+    }
+    let key = if root.has("words") { "words" } else { "tokens" };
+    for w in root.arr(key, cx)? {
         let aligned = !matches!(w.get("case").and_then(J::as_str), Some(c) if c != "success");
-        if !aligned || !w.has("start") {
+        if !aligned || !w.has("start") || !w.has("word") {
             continue;
         }
         let start = w.num("start", cx)?;
@@ -116,10 +142,14 @@ pub(crate) fn parse_gentle(text: &str, cx: &Cx) -> Res<Transcript> {
                 return Err(cx.err(p.line, format!("a phone has a negative duration {d}")));
             }
             let label = p.string("phone", cx)?;
+            let label = match strip_position(&label) {
+                "oov" => "spn",
+                other => other,
+            };
             phones.segments.push(Segment {
                 start: t,
                 end: t + d,
-                label: strip_position(&label).to_string(),
+                label: label.to_string(),
                 line: p.line,
             });
             t += d;

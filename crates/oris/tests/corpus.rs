@@ -110,7 +110,7 @@ fn every_real_file_reads_as_expected() {
             "buckeye" | "timit-folded" | "timit39" => {
                 Some(vec![Alphabet::Arpabet, Alphabet::Timit])
             }
-            "pinyin" | "kaldi-phone-ids" => None,
+            "pinyin" | "kaldi-phone-ids" | "prosodylab-french" => None,
             other => Some(vec![other.parse().unwrap()]),
         });
         if let (Some(want), Some(got)) = (&accepted, r.alphabet) {
