@@ -139,6 +139,9 @@ pub struct CommonArgs {
 }
 
 pub fn run_animate(a: AnimateArgs) -> Result<()> {
+    let mut inputs = vec![a.transcript.as_path()];
+    inputs.extend(a.reading.audio.as_deref());
+    a.common.check_outputs(&inputs, &[])?;
     let opts = transcript_options(&a.reading)?;
     let audio = a.reading.audio.clone();
     run(a.common, "animation.mp4", |_| {
@@ -159,11 +162,41 @@ pub fn run_demo(a: DemoArgs) -> Result<()> {
         c.output = Some("demo.mp4".into());
         c.plot = Some("demo_lips.svg".into());
     }
+    c.check_outputs(
+        &a.reading
+            .audio
+            .iter()
+            .map(|p| p.as_path())
+            .collect::<Vec<_>>(),
+        &[],
+    )?;
     let opts = transcript_options(&a.reading)?;
     let audio = a.reading.audio.clone();
     run(c, "demo.mp4", |_| {
         Ok((Speech::demo(audio.as_deref(), &opts)?, vec![]))
     })
+}
+
+impl CommonArgs {
+    /// Refuse outputs that would overwrite `inputs` (or these options' own input files), or
+    /// each other; `more` are outputs beyond the video, curves and plot.
+    pub fn check_outputs(
+        &self,
+        inputs: &[&std::path::Path],
+        more: &[&std::path::Path],
+    ) -> Result<()> {
+        let mut ins: Vec<&std::path::Path> = inputs.to_vec();
+        ins.extend(self.emotion_tracks.as_deref());
+        ins.extend(self.face.inputs());
+        ins.extend(self.library.inputs());
+        let mut outs: Vec<&std::path::Path> = [&self.output, &self.curves, &self.plot]
+            .into_iter()
+            .flatten()
+            .map(|p| p.as_path())
+            .collect();
+        outs.extend_from_slice(more);
+        crate::character_args::check_outputs(&ins, &outs)
+    }
 }
 
 fn transcript_options(c: &TranscriptArgs) -> Result<TranscriptOptions> {

@@ -37,7 +37,9 @@ fn split_value(item: &str, sep: char, default: f32, what: &str) -> Result<(Strin
             let v: f32 = v
                 .trim()
                 .parse()
-                .map_err(|_| input_error(format!("{what} '{item}': '{v}' is not a number")))?;
+                .ok()
+                .filter(|x: &f32| x.is_finite())
+                .ok_or_else(|| input_error(format!("{what} '{item}': '{v}' is not a number")))?;
             Ok((n.trim().to_string(), v))
         }
         None => Ok((item.trim().to_string(), default)),
@@ -80,6 +82,11 @@ impl PostureArgs {
         let mut pose = match &self.viseme {
             Some(v) => {
                 let (code, t) = split_value(v, ':', 0.0, "--viseme")?;
+                if !(0.0..=1.0).contains(&t) {
+                    return Err(input_error(format!(
+                        "--viseme '{v}': the glide position must be 0 to 1"
+                    )));
+                }
                 let vis = lib.visemes.get(&code).ok_or_else(|| {
                     input_error(format!("unknown viseme '{code}' (see `oris visemes`)"))
                 })?;
@@ -92,9 +99,14 @@ impl PostureArgs {
             let (name, value) = item
                 .split_once('=')
                 .ok_or_else(|| input_error(format!("--muscle '{item}': expected NAME=VALUE")))?;
-            let value: f32 = value.trim().parse().map_err(|_| {
-                input_error(format!("--muscle '{item}': '{value}' is not a number"))
-            })?;
+            let value: f32 = value
+                .trim()
+                .parse()
+                .ok()
+                .filter(|x: &f32| x.is_finite())
+                .ok_or_else(|| {
+                    input_error(format!("--muscle '{item}': '{value}' is not a number"))
+                })?;
             pose.set(rig, name.trim(), value)
                 .map_err(|e| input_error(e.to_string()))?;
         }

@@ -59,6 +59,13 @@ pub fn run_say(a: SayArgs) -> Result<()> {
             )));
         }
     }
+    let more: Vec<&std::path::Path> = [&a.audio_out, &a.phones]
+        .into_iter()
+        .flatten()
+        .map(|p| p.as_path())
+        .collect();
+    let inputs: Vec<&std::path::Path> = a.text_file.iter().map(|p| p.as_path()).collect();
+    a.common.check_outputs(&inputs, &more)?;
     let flite = Flite::find()?;
     // the speech is written beside the outputs when it is not to be kept
     let keep = a.audio_out.clone();

@@ -219,6 +219,12 @@ impl FaceDescription {
             source_name: source_name.to_string(),
             reason,
         };
+        crate::datafile::check_numbers(text, source_name).map_err(|e| {
+            invalid(match e {
+                crate::datafile::DataFileError::Syntax { message, .. } => message,
+                other => other.to_string(),
+            })
+        })?;
         for name in REQUIRED_LANDMARKS {
             if !d.landmarks.contains_key(*name) {
                 return Err(invalid(format!("required landmark '{name}' is missing")));

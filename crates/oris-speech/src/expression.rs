@@ -211,6 +211,7 @@ impl Expressions {
     /// Add or replace action units from a FACS file.
     pub fn add_facs(&mut self, text: &str, source: &str) -> Result<(), PostureError> {
         let f: FacsFile = toml::from_str(text).map_err(|e| syntax(source, text, e))?;
+        crate::datafile::check_numbers(text, source)?;
         for u in f.unpaired {
             if !self.unpaired.contains(&u) {
                 self.unpaired.push(u);
@@ -241,6 +242,7 @@ impl Expressions {
     /// Add or replace emotions; their AU strings are resolved against the current table.
     pub fn add_emotions(&mut self, text: &str, source: &str) -> Result<(), PostureError> {
         let f: EmotionFile = toml::from_str(text).map_err(|e| syntax(source, text, e))?;
+        crate::datafile::check_numbers(text, source)?;
         for (name, spec) in f.emotion {
             let mut posture =
                 self.parse_aus(&spec.aus)

@@ -113,6 +113,7 @@ impl Visemes {
             source_name: source.into(),
             message: crate::datafile::toml_message(text, &e),
         })?;
+        crate::datafile::check_numbers(text, source)?;
         for (code, value) in f.viseme {
             let invalid = |reason: String| PostureError::Invalid {
                 source_name: source.into(),

@@ -199,6 +199,15 @@ impl RigSpec {
             source_name: source_name.to_string(),
             message: toml_message(text, &e),
         })?;
+        if let Some((path, line, x)) = crate::datafile::bad_number(text) {
+            return Err(RigError::Syntax {
+                source_name: source_name.to_string(),
+                message: format!(
+                    "line {line}: {path} = {x} is not a usable number (finite, at most {} in size)",
+                    crate::datafile::MAX_MAGNITUDE
+                ),
+            });
+        }
         Ok(spec)
     }
 }
