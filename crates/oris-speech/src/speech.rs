@@ -78,6 +78,18 @@ pub fn resolve_phones(
     .map(|(p, a, _)| (p, a))
 }
 
+/// Join neighbouring silences into one.
+pub fn merge_silences(phones: Vec<Phone>) -> Vec<Phone> {
+    let mut merged: Vec<Phone> = Vec::with_capacity(phones.len());
+    for p in phones {
+        match merged.last_mut() {
+            Some(last) if last.code == "_" && p.code == "_" => last.end = p.end,
+            _ => merged.push(p),
+        }
+    }
+    merged
+}
+
 /// What to do with a label the alphabet does not know.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Unknown {
@@ -195,15 +207,7 @@ pub fn resolve_phones_with(
             phones.push(silence(t, d));
         }
     }
-    // merge consecutive silences
-    let mut merged: Vec<Phone> = Vec::with_capacity(phones.len());
-    for p in phones {
-        match merged.last_mut() {
-            Some(last) if last.code == "_" && p.code == "_" => last.end = p.end,
-            _ => merged.push(p),
-        }
-    }
-    Ok((merged, alphabet, let_through))
+    Ok((merge_silences(phones), alphabet, let_through))
 }
 
 #[cfg(test)]

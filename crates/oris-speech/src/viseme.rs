@@ -147,21 +147,7 @@ impl Visemes {
 
     /// Check every viseme's names against a rig and its keep class against the rules.
     pub fn check(&self, rig: &Rig, rules: &BlendRules) -> Result<(), Error> {
-        for v in &self.list {
-            let err = |reason| Error::Viseme {
-                code: v.code.clone(),
-                reason: Box::new(reason),
-            };
-            for p in std::iter::once(&v.start).chain(&v.end) {
-                p.check(rig).map_err(err)?;
-            }
-            if let Some(k) = &v.keep {
-                if !rules.keep.contains_key(k) {
-                    return Err(err(Error::UnknownKeepClass(k.clone())));
-                }
-            }
-        }
-        Ok(())
+        self.bind(rig, &KeepRules::compile(rules, rig)).map(|_| ())
     }
 
     /// Resolve every viseme against a rig once: control values by index, the keep class by

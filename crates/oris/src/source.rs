@@ -15,7 +15,7 @@ use crate::reading::{self, Content, Reading};
 use oris_media::Audio;
 use oris_speech::phoneme::{Alphabet, Alphabets, Inventory};
 use oris_speech::pronounce::{split_word, G2p, Lexicon};
-use oris_speech::speech::{resolve_phones_with, Label, Phone, Unknown};
+use oris_speech::speech::{merge_silences, resolve_phones_with, Label, Phone, Unknown};
 use oris_transcript::{Segment, Transcript};
 use std::path::{Path, PathBuf};
 
@@ -329,14 +329,7 @@ fn fill_gaps(mut phones: Vec<Phone>, duration: f64) -> Vec<Phone> {
     if duration > t + 1e-6 {
         out.push(silence(t, duration));
     }
-    let mut merged: Vec<Phone> = Vec::with_capacity(out.len());
-    for p in out {
-        match merged.last_mut() {
-            Some(last) if last.code == "_" && p.code == "_" => last.end = p.end,
-            _ => merged.push(p),
-        }
-    }
-    merged
+    merge_silences(out)
 }
 
 /// Word labels that mark silence or noise, not a word said.
