@@ -13,6 +13,7 @@
 
 use crate::phoneme::Inventory;
 use crate::speech::Phone;
+use std::borrow::Cow;
 use std::collections::{HashMap, HashSet};
 use std::sync::OnceLock;
 
@@ -31,72 +32,104 @@ pub struct LexiconError {
     pub reason: String,
 }
 
-/// Words to pronunciations.
+/// Words to pronunciations. The embedded dictionary is borrowed, not copied: its words and
+/// pronunciations are slices of the text compiled in.
 #[derive(Clone, Debug, Default)]
 pub struct Lexicon {
-    entries: HashMap<String, Vec<Vec<String>>>,
+    /// Normalised word -> pronunciations, each its symbols separated by spaces.
+    entries: HashMap<Cow<'static, str>, Vec<Cow<'static, str>>>,
+}
+
+/// The entries of a lexicon text: (line, word as written, variant or not, phones).
+fn entries<'t>(
+    text: &'t str,
+    source_name: &str,
+) -> impl Iterator<Item = Result<(&'t str, bool, &'t str), LexiconError>> + 't {
+    let source_name = source_name.to_string();
+    text.lines().enumerate().filter_map(move |(i, raw)| {
+        let line = raw.split('#').next().unwrap_or("").trim();
+        if line.is_empty() || line.starts_with(";;;") {
+            return None;
+        }
+        let err = |reason: String| LexiconError {
+            source_name: source_name.clone(),
+            line: i + 1,
+            reason,
+        };
+        let (head, phones) = match line.split_once(char::is_whitespace) {
+            Some((h, p)) if !p.trim().is_empty() => (h, p.trim()),
+            _ => return Some(Err(err(format!("'{line}' has no phones")))),
+        };
+        let (word, variant) = match head.rfind('(') {
+            Some(p)
+                if head.ends_with(')') && head[p + 1..head.len() - 1].parse::<u32>().is_ok() =>
+            {
+                (&head[..p], true)
+            }
+            _ => (head, false),
+        };
+        if normalise(word).is_empty() {
+            return Some(Err(err(format!("'{head}' is not a word"))));
+        }
+        Some(Ok((word, variant, phones)))
+    })
 }
 
 impl Lexicon {
-    /// The embedded CMUdict, parsed once on first use.
+    /// The embedded CMUdict, parsed once on first use (borrowing the compiled-in text).
     pub fn cmudict() -> &'static Lexicon {
         static L: OnceLock<Lexicon> = OnceLock::new();
         L.get_or_init(|| {
             let mut l = Lexicon::default();
-            l.add(CMUDICT, "<embedded cmudict>")
-                .expect("the embedded CMUdict parses");
+            l.entries.reserve(135_000);
+            for e in entries(CMUDICT, "<embedded cmudict>") {
+                let (word, variant, phones) = e.expect("the embedded CMUdict parses");
+                l.insert(normalise_cow(word), variant, Cow::Borrowed(phones), None);
+            }
             l
         })
+    }
+
+    /// Add a pronunciation; with `replaced` (one user file's words so far), a word's first
+    /// entry without a variant number replaces what the lexicon had.
+    fn insert(
+        &mut self,
+        key: Cow<'static, str>,
+        variant: bool,
+        phones: Cow<'static, str>,
+        replaced: Option<&mut HashSet<String>>,
+    ) {
+        let clear = !variant && replaced.is_some_and(|r| r.insert(key.to_string()));
+        let list = self.entries.entry(key).or_default();
+        if clear {
+            list.clear();
+        }
+        list.push(phones);
     }
 
     /// Add entries in CMUdict's format: `word PH PH ...`, a variant as `word(2) ...`, `#`
     /// starts a comment, `;;;` lines are comments. A word given again without a variant
     /// number replaces the entry; a variant adds to it.
     pub fn add(&mut self, text: &str, source_name: &str) -> Result<(), LexiconError> {
-        let mut replaced: HashSet<String> = HashSet::new();
-        for (i, raw) in text.lines().enumerate() {
-            let line = raw.split('#').next().unwrap_or("").trim();
-            if line.is_empty() || line.starts_with(";;;") {
-                continue;
-            }
-            let err = |reason: String| LexiconError {
-                source_name: source_name.to_string(),
-                line: i + 1,
-                reason,
-            };
-            let mut fields = line.split_whitespace();
-            let head = fields.next().unwrap_or("");
-            let phones: Vec<String> = fields.map(str::to_string).collect();
-            if phones.is_empty() {
-                return Err(err(format!("'{head}' has no phones")));
-            }
-            let (word, variant) = match head.rfind('(') {
-                Some(p)
-                    if head.ends_with(')')
-                        && head[p + 1..head.len() - 1].parse::<u32>().is_ok() =>
-                {
-                    (&head[..p], true)
-                }
-                _ => (head, false),
-            };
-            let word = normalise(word);
-            if word.is_empty() {
-                return Err(err(format!("'{head}' is not a word")));
-            }
-            let list = self.entries.entry(word.clone()).or_default();
-            if !variant && replaced.insert(word) {
-                // a user file's entry replaces the embedded one (its variants follow it)
-                list.clear();
-            }
-            list.push(phones);
+        let mut replaced = HashSet::new();
+        for e in entries(text, source_name) {
+            let (word, variant, phones) = e?;
+            let phones = phones.split_whitespace().collect::<Vec<_>>().join(" ");
+            self.insert(
+                Cow::Owned(normalise(word)),
+                variant,
+                Cow::Owned(phones),
+                Some(&mut replaced),
+            );
         }
         Ok(())
     }
 
-    /// A word's pronunciations, most common first (None when the word is unknown).
-    pub fn pronunciations(&self, word: &str) -> Option<&[Vec<String>]> {
+    /// A word's pronunciations, most common first, each its symbols separated by single
+    /// spaces (None when the word is unknown).
+    pub fn pronunciations(&self, word: &str) -> Option<&[Cow<'static, str>]> {
         self.entries
-            .get(&normalise(word))
+            .get(normalise_cow(word).as_ref())
             .map(|v| v.as_slice())
             .filter(|v| !v.is_empty())
     }
@@ -110,7 +143,7 @@ impl Lexicon {
     pub fn coverage<'a>(&self, words: impl IntoIterator<Item = &'a str>) -> f64 {
         let (mut n, mut known) = (0usize, 0usize);
         for w in words {
-            if normalise(w).is_empty() {
+            if normalise_cow(w).is_empty() {
                 continue;
             }
             n += 1;
@@ -131,6 +164,16 @@ impl Lexicon {
     /// True when it holds no word.
     pub fn is_empty(&self) -> bool {
         self.entries.is_empty()
+    }
+}
+
+/// [`normalise`] without a copy when the word is already normal.
+fn normalise_cow(word: &str) -> Cow<'_, str> {
+    let t = word.trim_matches(|c: char| !c.is_alphanumeric());
+    if t.chars().any(|c| c.is_uppercase()) {
+        Cow::Owned(t.to_lowercase())
+    } else {
+        Cow::Borrowed(t)
     }
 }
 
@@ -195,8 +238,8 @@ mod tests {
         let l = Lexicon::cmudict();
         assert!(l.len() > 120_000, "{}", l.len());
         let spring = l.pronunciations("Spring,").unwrap();
-        assert_eq!(spring[0].join(" "), "S P R IH1 NG");
-        assert_eq!(spring[1].join(" "), "S P ER0 IH1 NG");
+        assert_eq!(spring[0], "S P R IH1 NG");
+        assert_eq!(spring[1], "S P ER0 IH1 NG");
         assert!(l.contains("don't"));
         assert!(!l.contains("qzxv"));
         assert!((l.coverage(["the", "cat", "qzxv", ""]) - 2.0 / 3.0).abs() < 1e-9);

@@ -381,9 +381,8 @@ impl<'a> Pronouncer<'a> {
         }
         if self.english {
             if let Some(p) = self.lexicon.pronunciations(word) {
-                let symbols = p[0].join(" ");
                 return Ok(alphabets
-                    .resolve(Alphabet::Arpabet, &symbols)
+                    .resolve(Alphabet::Arpabet, &p[0])
                     .map_err(|e| Error::input(format!("{at}: word '{word}': {e}")))?
                     .into_iter()
                     .map(str::to_string)

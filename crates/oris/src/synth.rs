@@ -407,7 +407,7 @@ fn place_words(text: &str, phones: &[Label], lexicon: &Lexicon) -> Vec<Word> {
         }
         let n = lexicon
             .pronunciations(w)
-            .map(|p| p[0].len())
+            .map(|p| p[0].split_whitespace().count())
             .unwrap_or_else(|| {
                 // up to the next pause
                 let mut j = k;
