@@ -1,5 +1,6 @@
 //! `oris say`: a line of text (with marks for emotions and pauses) to a talking face with
-//! its voice, through a synthesizer found at run time (flite for English).
+//! its voice, through a synthesizer found at run time (flite for English, espeak-ng through
+//! the oris-espeak helper for every language).
 
 use crate::animate_cmd::{run, CommonArgs};
 use crate::input_error;
@@ -22,10 +23,14 @@ pub struct SayArgs {
     /// Speaking rate, words per minute (flite's own is about 170).
     #[arg(long, value_name = "WPM")]
     pub rate: Option<f64>,
-    /// The language (BCP-47); flite speaks English (en, en-US); others need espeak-ng's
-    /// library, not yet wired in.
+    /// The language (BCP-47: en-US, de, fr, es, ja, zh, ...); default: identified from the
+    /// text, English when unsure.
     #[arg(long)]
     pub language: Option<String>,
+    /// flite (English), espeak (every language espeak-ng speaks, through the oris-espeak
+    /// helper), or auto: flite for English, espeak for the rest.
+    #[arg(long, default_value = "auto")]
+    pub synthesizer: String,
     /// Keep the synthesized speech as a WAV file.
     #[arg(long, value_name = "FILE.wav")]
     pub audio_out: Option<PathBuf>,
@@ -44,13 +49,26 @@ pub fn run_say(a: SayArgs) -> Result<()> {
         (Some(_), Some(_)) => return Err(input_error("give the text or --text-file, not both")),
         (None, None) => return Err(input_error("give the text to say, or --text-file")),
     };
-    if let Some(l) = &a.language {
-        if !l.to_lowercase().starts_with("en") {
+    let (language, why) = match &a.language {
+        Some(l) => (l.clone(), "as asked".to_string()),
+        None => oris::synth::identify_language(&text),
+    };
+    let english = oris::synth::is_english(&language);
+    let use_flite = match a.synthesizer.as_str() {
+        "flite" if !english => {
             return Err(input_error(format!(
-                "--language {l}: flite speaks English only; other languages need espeak-ng's library (not yet)"
-            )));
+                "--synthesizer flite speaks English; the language is {language} ({why})"
+            )))
         }
-    }
+        "flite" => true,
+        "espeak" => false,
+        "auto" => english,
+        other => {
+            return Err(input_error(format!(
+                "unknown --synthesizer '{other}': choose auto, flite or espeak"
+            )))
+        }
+    };
     if let Some(p) = &a.phones {
         if !p.to_string_lossy().to_lowercase().ends_with(".textgrid") {
             return Err(input_error(format!(
@@ -66,7 +84,25 @@ pub fn run_say(a: SayArgs) -> Result<()> {
         .collect();
     let inputs: Vec<&std::path::Path> = a.text_file.iter().map(|p| p.as_path()).collect();
     a.common.check_outputs(&inputs, &more)?;
-    let flite = Flite::find()?;
+    let synth: Box<dyn oris::Synthesizer> = if use_flite {
+        Box::new(Flite::find()?)
+    } else {
+        Box::new(oris::EspeakSynth::find()?)
+    };
+    let voice = a
+        .voice
+        .clone()
+        .or_else(|| (!use_flite).then(|| oris::espeak::voice_for(&language)));
+    if !a.common.quiet {
+        eprintln!(
+            "oris: language {language}: {why}; {} speaks it{}",
+            synth.name(),
+            voice
+                .as_deref()
+                .map(|v| format!(" (voice {v})"))
+                .unwrap_or_default()
+        );
+    }
     // the speech is written beside the outputs when it is not to be kept
     let keep = a.audio_out.clone();
     let scratch = tempfile::Builder::new()
@@ -77,13 +113,18 @@ pub fn run_say(a: SayArgs) -> Result<()> {
         .into_temp_path();
     let wav: PathBuf = keep.clone().unwrap_or_else(|| scratch.to_path_buf());
     let options = TextOptions {
-        voice: a.voice.clone(),
+        voice,
         rate: a.rate,
     };
     let phones_out = a.phones.clone();
     run(a.common, "speech.mp4", |character| {
-        let (speech, tracks) =
-            Speech::from_text(&text, &options, &flite, &character.expressions, &wav)?;
+        let (speech, tracks) = Speech::from_text(
+            &text,
+            &options,
+            synth.as_ref(),
+            &character.expressions,
+            &wav,
+        )?;
         if let Some(p) = &phones_out {
             oris::write_atomic(p, oris::textgrid_of(&speech).as_bytes())?;
         }

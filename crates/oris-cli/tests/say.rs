@@ -156,9 +156,72 @@ fn bad_marks_exit_2_naming_the_column_and_a_missing_synthesizer_exits_1() {
     );
     assert_eq!(o.status.code(), Some(1), "{}", err(&o));
     assert!(err(&o).contains("apt-get install flite"), "{}", err(&o));
+    // flite speaks English only
     let o = run(
-        &["say", "Hallo", "--language", "de", "--curves", "x.csv"],
+        &[
+            "say",
+            "Hallo",
+            "--language",
+            "de",
+            "--synthesizer",
+            "flite",
+            "--curves",
+            "x.csv",
+        ],
         &[],
     );
     assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(err(&o).contains("flite speaks English"), "{}", err(&o));
+}
+
+#[test]
+fn other_languages_go_through_the_espeak_ng_helper() {
+    let helper = std::env::var("ORIS_ESPEAK_HELPER")
+        .ok()
+        .filter(|p| std::path::Path::new(p).is_file());
+    // without the helper: exit 1 and how to build it
+    let o = run(
+        &[
+            "say",
+            "Guten Morgen, wie geht es dir heute?",
+            "--curves",
+            "x.csv",
+        ],
+        &[
+            ("ORIS_ESPEAK_HELPER", "/nonexistent/oris-espeak"),
+            ("PATH", "/usr/bin:/bin"),
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", err(&o));
+    assert!(
+        err(&o).contains("libespeak-ng-dev") && err(&o).contains("helpers/oris-espeak"),
+        "{}",
+        err(&o)
+    );
+    let Some(helper) = helper else {
+        if std::env::var_os("ORIS_REQUIRE_ESPEAK_HELPER").is_some() {
+            panic!("ORIS_ESPEAK_HELPER does not name the built helper");
+        }
+        eprintln!("SKIPPED: the oris-espeak helper is not built");
+        return;
+    };
+    let csv = tmp("de.csv");
+    let o = run(
+        &[
+            "say",
+            "Guten Morgen, wie geht es dir heute?",
+            "--curves",
+            csv.to_str().unwrap(),
+        ],
+        &[("ORIS_ESPEAK_HELPER", &helper)],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(
+        err(&o).contains("language deu: identified from the text as German")
+            && err(&o).contains("espeak-ng speaks it (voice de)"),
+        "{}",
+        err(&o)
+    );
+    let frames = std::fs::read_to_string(&csv).unwrap().lines().count() - 1;
+    assert!(frames > 30, "{frames}");
 }

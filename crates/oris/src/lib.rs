@@ -62,7 +62,7 @@
 mod character;
 pub mod curves;
 mod error;
-mod espeak;
+pub mod espeak;
 pub mod evaluate;
 pub mod measure;
 mod performance;
@@ -81,7 +81,7 @@ pub use evaluate::Confusion;
 pub use performance::{Performance, PerformanceOptions};
 pub use sink::{CurveFormat, Curves, LipPlot, Sink, Video};
 pub use source::{labels_of, textgrid_of, Speech, TranscriptOptions, Word, DEMO_TRANSCRIPT};
-pub use synth::{Flite, Synthesizer, TextOptions};
+pub use synth::{EspeakSynth, Flite, Synthesizer, TextOptions};
 pub use video::{Quality, Split, VideoJob, VideoReport, VideoSettings};
 
 /// The layers below, re-exported for callers that go further than the pipeline.

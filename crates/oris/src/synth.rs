@@ -168,6 +168,161 @@ impl Synthesizer for Flite {
     }
 }
 
+/// espeak-ng through the GPL-3.0 helper program `oris-espeak` (helpers/oris-espeak, which
+/// links libespeak-ng; oris only ever runs it): every language espeak-ng speaks, phoneme
+/// times from the library's phoneme events, IPA names.
+pub struct EspeakSynth {
+    program: PathBuf,
+}
+
+/// Environment variable naming the `oris-espeak` helper.
+pub const ESPEAK_HELPER_ENV: &str = "ORIS_ESPEAK_HELPER";
+
+impl EspeakSynth {
+    /// The helper from `$ORIS_ESPEAK_HELPER`, else `oris-espeak` beside this program or on
+    /// PATH; an error saying how to build it if none is there.
+    pub fn find() -> Result<EspeakSynth> {
+        let candidates: Vec<PathBuf> =
+            match std::env::var_os(ESPEAK_HELPER_ENV).filter(|v| !v.is_empty()) {
+                Some(p) => vec![PathBuf::from(p)],
+                None => std::env::current_exe()
+                    .ok()
+                    .and_then(|e| e.parent().map(|d| d.join("oris-espeak")))
+                    .into_iter()
+                    .chain(std::env::var_os("PATH").into_iter().flat_map(|path| {
+                        std::env::split_paths(&path)
+                            .map(|d| d.join("oris-espeak"))
+                            .collect::<Vec<_>>()
+                    }))
+                    .collect(),
+            };
+        candidates
+            .into_iter()
+            .find(|p| p.is_file())
+            .map(|program| EspeakSynth { program })
+            .ok_or_else(|| {
+                Error::Missing(format!(
+                    "the espeak-ng helper oris-espeak was not found: install espeak-ng's library \
+                     (apt-get install libespeak-ng-dev) and build it (cargo build --release \
+                     --manifest-path helpers/oris-espeak/Cargo.toml), then put it on PATH or set \
+                     {ESPEAK_HELPER_ENV}"
+                ))
+            })
+    }
+}
+
+/// The helper's report (see helpers/oris-espeak).
+#[derive(serde::Deserialize)]
+struct EspeakReport {
+    sample_rate: u32,
+    samples: u64,
+    phonemes: Vec<EspeakPhoneme>,
+}
+
+#[derive(serde::Deserialize)]
+struct EspeakPhoneme {
+    name: String,
+    start: u64,
+    end: u64,
+    #[serde(default)]
+    espeak: Option<String>,
+}
+
+impl Synthesizer for EspeakSynth {
+    fn name(&self) -> &str {
+        "espeak-ng"
+    }
+
+    fn synthesize(
+        &self,
+        text: &str,
+        voice: Option<&str>,
+        rate_wpm: Option<f64>,
+    ) -> Result<Synthesis> {
+        let dir = tempfile::tempdir().map_err(|e| Error::Write {
+            path: std::env::temp_dir(),
+            source: e,
+        })?;
+        let wav = dir.path().join("speech.wav");
+        let mut cmd = Command::new(&self.program);
+        cmd.args(["--voice", voice.unwrap_or("en-us"), "--ipa", "--wav"])
+            .arg(&wav);
+        if let Some(r) = rate_wpm {
+            cmd.args(["--rate", &format!("{}", r.round())]);
+        }
+        let out =
+            cmd.arg("--").arg(text).output().map_err(|e| {
+                Error::Missing(format!("cannot run {}: {e}", self.program.display()))
+            })?;
+        match out.status.code() {
+            Some(0) => {}
+            Some(2) => {
+                return Err(Error::input(format!(
+                    "espeak-ng: {}",
+                    String::from_utf8_lossy(&out.stderr).trim()
+                )))
+            }
+            _ => {
+                return Err(Error::Missing(format!(
+                    "espeak-ng failed: {}",
+                    String::from_utf8_lossy(&out.stderr).trim()
+                )))
+            }
+        }
+        let report: EspeakReport = serde_json::from_slice(&out.stdout)
+            .map_err(|e| Error::Missing(format!("oris-espeak printed no report: {e}")))?;
+        let audio = oris_media::read_audio(&wav)?;
+        let rate = report.sample_rate as f64;
+        let alphabets = Alphabets::dectalk();
+        let mut phones = Vec::with_capacity(report.phonemes.len());
+        for p in &report.phonemes {
+            if p.end <= p.start {
+                continue;
+            }
+            // pauses have no IPA name: espeak's own `_:` `_!` `_|` are short pauses
+            let name = if p.name.is_empty() {
+                match p.espeak.as_deref() {
+                    Some(e) if e.starts_with('_') && e.len() > 1 => "pau".to_string(),
+                    _ => String::new(),
+                }
+            } else {
+                ipa_known(alphabets, &p.name)
+            };
+            phones.push((p.start as f64 / rate, p.end as f64 / rate, name));
+        }
+        if report.samples as usize * audio.channels as usize != audio.samples.len() {
+            return Err(Error::Missing(format!(
+                "oris-espeak reported {} samples but wrote {}",
+                report.samples,
+                audio.samples.len()
+            )));
+        }
+        Ok(Synthesis {
+            audio,
+            phones,
+            alphabet: Alphabet::Ipa,
+        })
+    }
+}
+
+/// An IPA name with the marks the IPA table does not know left out (tones, rare
+/// diacritics), so that every language espeak-ng speaks reaches a viseme; `pau` (read as a
+/// pause) when nothing is left.
+fn ipa_known(alphabets: &Alphabets, name: &str) -> String {
+    if alphabets.resolve(Alphabet::Ipa, name).is_ok() {
+        return name.to_string();
+    }
+    let kept: String = name
+        .chars()
+        .filter(|c| alphabets.resolve(Alphabet::Ipa, &c.to_string()).is_ok())
+        .collect();
+    if kept.is_empty() || alphabets.resolve(Alphabet::Ipa, &kept).is_err() {
+        "pau".to_string()
+    } else {
+        kept
+    }
+}
+
 /// A piece of marked-up text.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Piece {
@@ -287,6 +442,7 @@ impl Speech {
         let mut marks: Vec<(f64, String, f32)> = Vec::new();
         let mut pending: Option<(String, f32)> = None;
         let mut spoken: Vec<String> = Vec::new();
+        let mut alphabet = Alphabet::Arpabet;
         for piece in &pieces {
             let now = audio.as_ref().map_or(0.0, |a| a.duration());
             match piece {
@@ -298,6 +454,7 @@ impl Speech {
                 Piece::Emotion(name, w) => pending = Some((name.clone(), *w)),
                 Piece::Text(words) => {
                     let s = synth.synthesize(words, options.voice.as_deref(), options.rate)?;
+                    alphabet = s.alphabet;
                     // the emotion starts with the first sound after its mark
                     if let Some((name, w)) = pending.take() {
                         let first = s.phones.iter().find(|p| p.2 != "pau").map_or(0.0, |p| p.0);
@@ -307,7 +464,12 @@ impl Speech {
                         labels.push(Label {
                             start: now + a,
                             end: now + b,
-                            text: p.clone(),
+                            // `pau` is a pause in ARPAbet; in IPA a pause is spelled `_`
+                            text: if p == "pau" && alphabet != Alphabet::Arpabet {
+                                "_".to_string()
+                            } else {
+                                p.clone()
+                            },
                             location: format!("{} phone {}", synth.name(), labels.len() + 1),
                         });
                     }
@@ -331,7 +493,7 @@ impl Speech {
         let duration = audio.duration();
         let (phones, alphabet) = resolve_phones(
             &labels,
-            Some(Alphabet::Arpabet),
+            Some(alphabet),
             Alphabets::dectalk(),
             Inventory::dectalk(),
             Some(duration),
@@ -398,7 +560,10 @@ fn emotion_tracks(
 /// as its first CMUdict pronunciation has (a word the lexicon lacks takes what is left up
 /// to the next pause).
 fn place_words(text: &str, phones: &[Label], lexicon: &Lexicon) -> Vec<Word> {
-    let speech: Vec<&Label> = phones.iter().filter(|p| p.text != "pau").collect();
+    let speech: Vec<&Label> = phones
+        .iter()
+        .filter(|p| !matches!(p.text.as_str(), "pau" | "_" | ""))
+        .collect();
     let mut out = Vec::new();
     let mut k = 0;
     for w in text.split_whitespace() {
@@ -428,4 +593,72 @@ fn place_words(text: &str, phones: &[Label], lexicon: &Lexicon) -> Vec<Word> {
         k = last + 1;
     }
     out
+}
+
+/// The language of a text to speak (BCP-47 or ISO 639-3 code) and the reason: identified
+/// with whatlang (a script other than Latin says much even in a few words; Latin text needs
+/// three words or more and a reliable identification), English when unsure.
+pub fn identify_language(text: &str) -> (String, String) {
+    let words: String = match parse_marks(text, &Expressions::embedded()) {
+        Ok(pieces) => pieces
+            .iter()
+            .filter_map(|p| match p {
+                Piece::Text(t) => Some(t.as_str()),
+                _ => None,
+            })
+            .collect::<Vec<_>>()
+            .join(" "),
+        Err(_) => text.to_string(),
+    };
+    // whatlang is unsure of short Latin-script lines: the English lexicon's coverage of
+    // the words decides with it
+    let coverage = Lexicon::cmudict().coverage(words.split_whitespace());
+    match whatlang::detect(&words) {
+        Some(info)
+            if info.lang() != whatlang::Lang::Eng
+                && (info.script() != whatlang::Script::Latin
+                    || (info.is_reliable() || info.confidence() >= 0.2 || coverage < 0.7)
+                        && words.split_whitespace().count() >= 3) =>
+        {
+            (
+                info.lang().code().to_string(),
+                format!(
+                    "identified from the text as {} (script {}, confidence {:.2}; {:.0}% of the words are in the English lexicon)",
+                    info.lang().eng_name(),
+                    info.script().name(),
+                    info.confidence(),
+                    100.0 * coverage
+                ),
+            )
+        }
+        _ => ("en-US".into(), "English unless the text says otherwise".into()),
+    }
+}
+
+/// True for English language tags.
+pub fn is_english(language: &str) -> bool {
+    let l = language.to_lowercase();
+    l.starts_with("en") || l == "eng"
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn languages_are_identified_from_the_text() {
+        for (text, want) in [
+            ("Guten Morgen, wie geht es dir heute?", "deu"),
+            ("Bonjour, comment allez-vous aujourd'hui?", "fra"),
+            ("Buenos días, ¿cómo estás hoy?", "spa"),
+            ("こんにちは、お元気ですか", "jpn"),
+            ("你好，你今天好吗", "cmn"),
+            ("Hello there, how are you today?", "en-US"),
+            ("[happiness] I am sorry about that.", "en-US"),
+        ] {
+            let info = whatlang::detect(text);
+            let (got, why) = identify_language(text);
+            assert_eq!(got, want, "{text}: {why} ({info:?})");
+        }
+    }
 }
