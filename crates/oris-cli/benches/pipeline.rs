@@ -2,7 +2,8 @@
 //! 1280x720, 30 fps, and encoded to H.264 + AAC by ffmpeg (`oris animate`). Target: at least
 //! 5x faster than real time (under 2 s) on the 2-core machine. The run also prints the split
 //! between deformation, rendering and encoding that `oris` reports.
-//! Needs ffmpeg on PATH; without it the benchmark says so and measures nothing.
+//! Also `oris say` on an 11.37-second sentence (flite included), same target. Needs ffmpeg
+//! (and flite for the second) on PATH; without them the benchmark says so and measures nothing.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::process::Command;
@@ -83,6 +84,29 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("pipeline");
     g.sample_size(10);
     g.bench_function("animate-10s-1280x720-30fps-h264", |b| b.iter(|| run(true)));
+    // text to a talking video: flite's synthesis, the performance, rendering and encoding
+    let flite = std::process::Command::new("flite")
+        .arg("-lv")
+        .output()
+        .is_ok();
+    if flite {
+        let say = dir.path().join("say.mp4");
+        let text = "[happiness 0.5] The quick brown fox jumps over the lazy dog, and then it \
+            runs back across the meadow to the barn, where the farmer is waiting patiently with \
+            a basket of apples for everybody who helped him with the harvest this year.";
+        g.bench_function("say-11s-1280x720-30fps-h264", |b| {
+            b.iter(|| {
+                let o = Command::new(env!("CARGO_BIN_EXE_oris"))
+                    .args(["say", text, "-q", "-o"])
+                    .arg(&say)
+                    .output()
+                    .unwrap();
+                assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            })
+        });
+    } else {
+        eprintln!("say benchmark: flite not found (apt-get install flite); not measured");
+    }
     g.finish();
 }
 

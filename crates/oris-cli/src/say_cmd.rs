@@ -103,13 +103,13 @@ pub fn run_say(a: SayArgs) -> Result<()> {
                 .unwrap_or_default()
         );
     }
-    // the speech is written beside the outputs when it is not to be kept
+    // the speech goes to a temporary WAV (for the video's audio) when it is not to be kept
     let keep = a.audio_out.clone();
     let scratch = tempfile::Builder::new()
         .prefix(".oris-say-")
         .suffix(".wav")
-        .tempfile_in(".")
-        .map_err(|e| anyhow::anyhow!("cannot make a temporary WAV here: {e}"))?
+        .tempfile()
+        .map_err(|e| anyhow::anyhow!("cannot make a temporary WAV: {e}"))?
         .into_temp_path();
     let wav: PathBuf = keep.clone().unwrap_or_else(|| scratch.to_path_buf());
     let options = TextOptions {
