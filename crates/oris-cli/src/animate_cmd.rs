@@ -283,26 +283,29 @@ pub fn run(
         (None, None, None) => Some(PathBuf::from(default_output)),
         _ => None,
     };
+    let settings = VideoSettings {
+        width: c.size.0,
+        height: c.size.1,
+        view,
+        framing,
+        supersample: c.supersample,
+        quality: Quality {
+            preset: c.preset.clone(),
+            crf: c.crf,
+            params: c.x264_params.clone(),
+        },
+    };
     // every output is checked before any is written
     for sink in &sinks {
         sink.check()?;
+    }
+    if output.is_some() {
+        settings.check()?;
     }
     for sink in &mut sinks {
         sink.write(&character, &performance)?;
     }
     if let Some(out) = output {
-        let settings = VideoSettings {
-            width: c.size.0,
-            height: c.size.1,
-            view,
-            framing,
-            supersample: c.supersample,
-            quality: Quality {
-                preset: c.preset.clone(),
-                crf: c.crf,
-                params: c.x264_params.clone(),
-            },
-        };
         let audio = speech.audio.as_ref().map(|(a, p)| (a, p.as_path()));
         let frames = performance.frames();
         let bar = (!c.quiet && frames as f64 > c.fps).then(|| crate::progress_bar(frames));

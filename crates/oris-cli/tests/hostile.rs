@@ -119,3 +119,69 @@ fn an_output_that_is_an_input_is_refused_and_the_input_kept() {
     );
     assert!(!std::path::Path::new(c).exists());
 }
+
+#[test]
+fn limits_are_stated_and_refused_before_any_work() {
+    let tg = repo("data/speech/bobby_phones.TextGrid");
+    let tg = tg.to_str().unwrap();
+    let csv = tmp("limits.csv");
+    let c = csv.to_str().unwrap();
+    // 86,000 s at 1,000 fps: 86 million frames
+    refused(
+        &run(&[
+            "animate",
+            "-t",
+            tg,
+            "--duration",
+            "86000",
+            "--fps",
+            "1000",
+            "--curves",
+            c,
+        ]),
+        &["86000000 frames", "more than the 540000"],
+    );
+    assert!(!csv.exists());
+    // a picture that would not fit in memory, refused before the curves are written
+    refused(
+        &run(&[
+            "animate",
+            "-t",
+            tg,
+            "--size",
+            "8192x8192",
+            "--supersample",
+            "4",
+            "--curves",
+            c,
+            "-o",
+            tmp("big.mp4").to_str().unwrap(),
+        ]),
+        &["8192x8192 with 4x4 supersampling"],
+    );
+    assert!(!csv.exists());
+    // a model observer that would run for hours
+    refused(
+        &run(&[
+            "evaluate",
+            "model",
+            "--trials",
+            "4000000000",
+            "-o",
+            tmp("m").to_str().unwrap(),
+        ]),
+        &["--trials 1 to 1000000"],
+    );
+    // times that no speech has, and speech shorter than a frame
+    let lab = tmp("far.lab");
+    std::fs::write(&lab, "0 1000000 AA\n1000000 1e300 IY\n").unwrap();
+    let o = run(&["animate", "-t", lab.to_str().unwrap(), "--curves", c]);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(err(&o).len() < 400, "{}", err(&o));
+    let short = tmp("short.lab");
+    std::fs::write(&short, "0 100000 AA\n").unwrap();
+    refused(
+        &run(&["animate", "-t", short.to_str().unwrap(), "--curves", c]),
+        &["shorter than one frame"],
+    );
+}

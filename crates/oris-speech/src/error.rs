@@ -27,6 +27,18 @@ pub enum Error {
     /// The duration is not 0 to 24 hours.
     #[error("duration {0} must be 0 to 24 hours in seconds")]
     Duration(f64),
+    /// More frames than an animation may hold.
+    #[error("{frames} frames ({duration} s at {fps} fps) are more than the {max} an animation may hold; lower --fps or split the speech")]
+    TooManyFrames {
+        /// Frames asked for.
+        frames: u64,
+        /// Seconds.
+        duration: f64,
+        /// Frames per second.
+        fps: f64,
+        /// The limit.
+        max: u64,
+    },
     /// No emotion of that name.
     #[error("unknown emotion '{name}' (known: {known})")]
     UnknownEmotion {

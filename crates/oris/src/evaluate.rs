@@ -22,6 +22,9 @@ use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+/// The most trials per class of the model observer (a million take about a minute).
+pub const MAX_TRIALS: usize = 1_000_000;
+
 /// The classes of the paper's Table 2 (embedded): phonemes, an example word, the stimulus.
 pub const TABLE2: &str = include_str!("../assets/evaluation/table2.toml");
 
@@ -195,8 +198,10 @@ pub fn model_observer(
     trials: usize,
     seed: u64,
 ) -> Result<Confusion> {
-    if !(noise.is_finite() && noise >= 0.0) || trials == 0 {
-        return Err(Error::input("--noise must be >= 0 and --trials at least 1"));
+    if !(noise.is_finite() && noise >= 0.0) || trials == 0 || trials > MAX_TRIALS {
+        return Err(Error::input(format!(
+            "--noise must be >= 0 and --trials 1 to {MAX_TRIALS}"
+        )));
     }
     let (rig, tl) = (&character.rig, character.timeline_library());
     let t2 = table2();

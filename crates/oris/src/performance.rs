@@ -68,6 +68,12 @@ impl Performance {
             eyes: options.eyes,
             seed: options.seed,
         };
+        if (speech.duration * options.fps).round() < 1.0 {
+            return Err(crate::Error::input(format!(
+                "{}: {:.4} s is shorter than one frame at {} fps",
+                speech.name, speech.duration, options.fps
+            )));
+        }
         let animation = animate(
             &character.rig,
             &character.timeline_library(),

@@ -186,7 +186,12 @@ impl Sink for Video<'_> {
         &self.path
     }
 
+    fn check(&self) -> Result<()> {
+        self.settings.check()
+    }
+
     fn write(&mut self, character: &Character, performance: &Performance) -> Result<()> {
+        self.settings.check()?;
         let job = VideoJob::new(character, &self.settings);
         let report = job.write(
             &self.path,

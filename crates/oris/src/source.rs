@@ -22,6 +22,9 @@ use std::path::{Path, PathBuf};
 /// The transcription shipped with oris: the paper's "one five zero zero six" (native JSON).
 pub const DEMO_TRANSCRIPT: &str = include_str!("../assets/demo_one_five_zero_zero_six.json");
 
+/// The longest speech a transcription may describe (24 hours), in seconds.
+pub const MAX_SECONDS: f64 = 24.0 * 3600.0;
+
 /// How to read a transcription; `None` everywhere detects from the content.
 #[derive(Clone, Debug, Default)]
 pub struct TranscriptOptions {
@@ -124,6 +127,14 @@ impl Speech {
         let mut notes = vec![format!("{name}: read as {}", t.format.display_name())];
         notes.extend(r.notes.iter().cloned());
         let tier = &t.tiers[r.tier];
+        if let Some(s) = tier.segments.iter().find(|s| s.end > MAX_SECONDS) {
+            return Err(Error::input(format!(
+                "{name}:{}: a label ends at {:.3e} s, beyond {} hours",
+                s.line,
+                s.end,
+                MAX_SECONDS / 3600.0
+            )));
+        }
         let end = tier.segments.iter().map(|s| s.end).fold(0.0, f64::max);
         let duration = match (&audio, options.duration) {
             (Some((au, _)), _) => au.duration(),

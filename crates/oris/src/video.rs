@@ -94,6 +94,24 @@ impl Default for VideoSettings {
     }
 }
 
+/// The most anti-aliasing samples a frame may take (width x height x supersample²): 8K at 2x2.
+pub const MAX_SAMPLES: u64 = 7680 * 4320 * 4;
+
+impl VideoSettings {
+    /// Refuse a picture size and supersampling that would not fit in memory.
+    pub fn check(&self) -> Result<()> {
+        let ss = self.supersample.clamp(1, 4) as u64;
+        let samples = self.width as u64 * self.height as u64 * ss * ss;
+        if self.width == 0 || self.height == 0 || samples > MAX_SAMPLES {
+            return Err(Error::input(format!(
+                "{}x{} with {ss}x{ss} supersampling is {samples} samples a frame; at most {MAX_SAMPLES} (8K at 2x2)",
+                self.width, self.height
+            )));
+        }
+        Ok(())
+    }
+}
+
 /// What a video write did.
 #[derive(Clone, Debug)]
 pub struct VideoReport {
@@ -121,6 +139,7 @@ pub struct VideoJob<'a> {
 impl<'a> VideoJob<'a> {
     /// Frame the character's face as the settings say.
     pub fn new(character: &'a Character, settings: &VideoSettings) -> VideoJob<'a> {
+        // (sizes are checked by `VideoSettings::check`)
         let camera = character.camera(
             settings.view,
             settings.width as f32 / settings.height as f32,

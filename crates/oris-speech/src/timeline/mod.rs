@@ -396,6 +396,10 @@ fn eye_pass(rig: &Rig, track: &EyeTrack, times: &[f64], poses: &mut [Pose]) {
     }
 }
 
+/// The most frames an animation may hold: 2.5 hours at 60 fps (each frame keeps a pose and
+/// the passes' per-frame vectors, about 1 KiB with the default rig).
+pub const MAX_FRAMES: u64 = 540_000;
+
 /// Animate phones and emotions into one pose per frame (`round(duration * fps)` frames).
 pub fn animate(
     rig: &Rig,
@@ -410,7 +414,15 @@ pub fn animate(
     if !(opts.duration.is_finite() && opts.duration >= 0.0 && opts.duration <= 24.0 * 3600.0) {
         return Err(Error::Duration(opts.duration));
     }
-    let frames = (opts.duration * opts.fps).round() as usize;
+    let frames = (opts.duration * opts.fps).round() as u64;
+    if frames > MAX_FRAMES {
+        return Err(Error::TooManyFrames {
+            frames,
+            duration: opts.duration,
+            fps: opts.fps,
+            max: MAX_FRAMES,
+        });
+    }
     let times: Vec<f64> = (0..frames).map(|f| f as f64 / opts.fps).collect();
     animate_at(rig, lib, phones, emotions, opts, times)
 }
