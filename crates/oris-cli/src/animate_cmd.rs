@@ -302,19 +302,23 @@ pub fn run(
     if output.is_some() {
         settings.check()?;
     }
-    for sink in &mut sinks {
-        sink.write(&character, &performance)?;
-    }
-    if let Some(out) = output {
+    // the video first: if it is interrupted or fails, no other output has been written
+    if let Some(out) = &output {
         let audio = speech.audio.as_ref().map(|(a, p)| (a, p.as_path()));
         let frames = performance.frames();
         let bar = (!c.quiet && frames as f64 > c.fps).then(|| crate::progress_bar(frames));
-        let mut video = Video::new(&out, settings, audio).on_progress(|n| {
-            if let Some(b) = &bar {
-                b.set_position(n as u64);
-            }
-        });
-        video.write(&character, &performance)?;
+        let mut video = Video::new(out, settings, audio)
+            .cancel_on(&crate::INTERRUPTED)
+            .on_progress(|n| {
+                if let Some(b) = &bar {
+                    b.set_position(n as u64);
+                }
+            });
+        let written = video.write(&character, &performance);
+        if let (Err(_), Some(b)) = (&written, &bar) {
+            b.finish_and_clear();
+        }
+        written?;
         let report = video.report().expect("written").clone();
         drop(video);
         if let Some(b) = bar {
@@ -339,6 +343,9 @@ pub fn run(
                 s.encode
             );
         }
+    }
+    for sink in &mut sinks {
+        sink.write(&character, &performance)?;
     }
     Ok(())
 }

@@ -72,7 +72,14 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
                 height: size.1,
                 ..VideoSettings::default()
             };
-            let s = oris::evaluate::stimuli(&character, &output, seed, repeats, &settings)?;
+            let s = oris::evaluate::stimuli(
+                &character,
+                &output,
+                seed,
+                repeats,
+                &settings,
+                Some(&crate::INTERRUPTED),
+            )?;
             let d = s.folder.display();
             outln!("{} stimuli in {d}; answer with a class letter:\n  {}\nfill in responses.csv (one row per subject and stimulus), then: oris evaluate score --key {d}/key.csv --responses {d}/responses.csv", s.count, s.classes.join("\n  "));
             Ok(())

@@ -80,8 +80,14 @@ pub fn progress_bar(frames: usize) -> indicatif::ProgressBar {
     b
 }
 
+/// Set by SIGINT, SIGTERM or SIGHUP: renders stop between frames and remove what they were
+/// writing; the run exits 130.
+pub static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // without a handler a signal kills oris at once, leaving the encoder's temporary file
+    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, std::sync::atomic::Ordering::SeqCst));
     let result = match cli.command {
         Command::Animate(a) => animate_cmd::run_animate(a),
         Command::Demo(a) => animate_cmd::run_demo(a),
@@ -96,6 +102,15 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if e.downcast_ref::<stdout::ClosedPipe>().is_some() => ExitCode::SUCCESS,
+        Err(e)
+            if matches!(
+                e.downcast_ref::<oris::Error>(),
+                Some(oris::Error::Interrupted)
+            ) =>
+        {
+            eprintln!("oris: {e}");
+            ExitCode::from(130)
+        }
         Err(e) => {
             eprintln!("oris: error: {}", message(&e));
             let input = e.downcast_ref::<InputError>().is_some()

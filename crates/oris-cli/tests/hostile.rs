@@ -185,3 +185,64 @@ fn limits_are_stated_and_refused_before_any_work() {
         &["shorter than one frame"],
     );
 }
+
+/// Start a long render into an empty folder, signal it mid-way, and check that it stops
+/// with 130 and leaves the folder empty.
+#[cfg(unix)]
+fn interrupted_leaves_nothing(signal: &str, output: &str) {
+    let dir = tmp(&format!("signal-{signal}-{}", output.replace('.', "-")));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let tg = repo("data/speech/bobby_phones.TextGrid");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_oris"))
+        .args([
+            "animate",
+            "-t",
+            tg.to_str().unwrap(),
+            "--duration",
+            "120",
+            "--size",
+            "320x240",
+            "-q",
+        ])
+        .arg("--curves")
+        .arg(dir.join("c.csv"))
+        .arg("-o")
+        .arg(dir.join(output))
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // wait until the render has begun writing (a temporary file or frames appear)
+    let t0 = std::time::Instant::now();
+    while std::fs::read_dir(&dir).unwrap().count() == 0 && t0.elapsed().as_secs() < 20 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let killed = Command::new("kill")
+        .args([&format!("-{signal}"), &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{signal}: {}", err(&o));
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert!(left.is_empty(), "{signal} {output}: left {left:?}");
+}
+
+#[cfg(unix)]
+#[test]
+fn a_signalled_run_stops_and_leaves_nothing_behind() {
+    // PNG frames (no ffmpeg needed), and a video when ffmpeg is there
+    interrupted_leaves_nothing("INT", "frames");
+    interrupted_leaves_nothing("TERM", "frames");
+    let ffmpeg = Command::new("ffmpeg")
+        .arg("-version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if ffmpeg {
+        interrupted_leaves_nothing("HUP", "v.mp4");
+    }
+}

@@ -28,6 +28,9 @@ pub enum Error {
     /// package to install.
     #[error("{0}")]
     Missing(String),
+    /// A signal asked the work to stop; what was being written was removed.
+    #[error("interrupted: the output being written was removed")]
+    Interrupted,
     /// A PNG could not be encoded or written.
     #[error(transparent)]
     Png(#[from] oris_render::WritePngError),

@@ -92,6 +92,43 @@ pub fn stimuli(
     seed: u64,
     repeats: usize,
     settings: &VideoSettings,
+    cancel: Option<&std::sync::atomic::AtomicBool>,
+) -> Result<Stimuli> {
+    let existed = folder.exists();
+    let mut written: Vec<PathBuf> = Vec::new();
+    let result = write_stimuli(
+        character,
+        folder,
+        seed,
+        repeats,
+        settings,
+        cancel,
+        &mut written,
+    );
+    if result.is_err() {
+        // all or nothing: what this run wrote goes, and the folder if it made it
+        for p in &written {
+            if p.is_dir() {
+                let _ = std::fs::remove_dir_all(p);
+            } else {
+                let _ = std::fs::remove_file(p);
+            }
+        }
+        if !existed {
+            let _ = std::fs::remove_dir(folder);
+        }
+    }
+    result
+}
+
+fn write_stimuli(
+    character: &Character,
+    folder: &Path,
+    seed: u64,
+    repeats: usize,
+    settings: &VideoSettings,
+    cancel: Option<&std::sync::atomic::AtomicBool>,
+    written: &mut Vec<PathBuf>,
 ) -> Result<Stimuli> {
     let (rig, tl) = (&character.rig, character.timeline_library());
     let t2 = table2();
@@ -108,22 +145,28 @@ pub fn stimuli(
     std::fs::create_dir_all(folder)
         .map_err(|e| Error::input(format!("{}: cannot create: {e}", folder.display())))?;
     let mut key = String::from("stimulus,class,phoneme,example\n");
-    let job = VideoJob::new(character, settings);
+    let mut job = VideoJob::new(character, settings);
+    if let Some(flag) = cancel {
+        job = job.cancel_on(flag);
+    }
     for (n, class) in order.iter().enumerate() {
         let c = &t2.class[class];
         let (phones, d) = utterance(&c.stimulus);
         let opts = test_options(d, seed);
         let anim = animate(rig, &tl, &phones, &[], &opts)?;
         let name = format!("stimulus_{:02}.mp4", n + 1);
-        job.write(&folder.join(&name), &anim, None, &mut |_| {})?;
+        let report = job.write(&folder.join(&name), &anim, None, &mut |_| {})?;
+        written.push(report.output);
         key += &format!("{name},{class},{},{}\n", c.stimulus, c.example);
     }
     write_atomic(&folder.join("key.csv"), key.as_bytes())?;
+    written.push(folder.join("key.csv"));
     let mut sheet = String::from("subject,stimulus,answer\n");
     for n in 0..order.len() {
         sheet += &format!("S1,stimulus_{:02}.mp4,\n", n + 1);
     }
     write_atomic(&folder.join("responses.csv"), sheet.as_bytes())?;
+    written.push(folder.join("responses.csv"));
     let classes: Vec<String> = t2
         .class
         .iter()

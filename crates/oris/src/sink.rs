@@ -151,6 +151,7 @@ pub struct Video<'a> {
     audio: Option<(&'a oris_media::Audio, &'a Path)>,
     progress: Box<dyn FnMut(usize) + 'a>,
     report: Option<VideoReport>,
+    cancel: Option<&'a std::sync::atomic::AtomicBool>,
 }
 
 impl<'a> Video<'a> {
@@ -166,7 +167,14 @@ impl<'a> Video<'a> {
             audio,
             progress: Box::new(|_| {}),
             report: None,
+            cancel: None,
         }
+    }
+
+    /// Stop between frames, removing the unfinished output, once `flag` is set.
+    pub fn cancel_on(mut self, flag: &'a std::sync::atomic::AtomicBool) -> Video<'a> {
+        self.cancel = Some(flag);
+        self
     }
 
     /// Call `f` with the number of frames written so far, as they are written.
@@ -192,7 +200,10 @@ impl Sink for Video<'_> {
 
     fn write(&mut self, character: &Character, performance: &Performance) -> Result<()> {
         self.settings.check()?;
-        let job = VideoJob::new(character, &self.settings);
+        let mut job = VideoJob::new(character, &self.settings);
+        if let Some(flag) = self.cancel {
+            job = job.cancel_on(flag);
+        }
         let report = job.write(
             &self.path,
             &performance.animation,

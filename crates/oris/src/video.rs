@@ -14,6 +14,7 @@ use oris_media::{Audio, FrameSequence, PixelFormat, VideoEncoder, VideoSpec, Yuv
 use oris_render::{Camera, RenderOptions, Renderer, View};
 use oris_speech::timeline::Animation;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 const VIDEO_EXTENSIONS: [&str; 4] = ["mp4", "mov", "mkv", "m4v"];
@@ -134,6 +135,7 @@ pub struct VideoJob<'a> {
     camera: Camera,
     ropts: RenderOptions,
     quality: Quality,
+    cancel: Option<&'a AtomicBool>,
 }
 
 impl<'a> VideoJob<'a> {
@@ -154,7 +156,15 @@ impl<'a> VideoJob<'a> {
             camera,
             ropts,
             quality: settings.quality.clone(),
+            cancel: None,
         }
+    }
+
+    /// Stop between frames, removing the unfinished output, once `flag` is set (by a
+    /// signal handler, say): the write then fails with [`Error::Interrupted`].
+    pub fn cancel_on(mut self, flag: &'a AtomicBool) -> VideoJob<'a> {
+        self.cancel = Some(flag);
+        self
     }
 
     /// Render `anim` to `out`: a video (.mp4, .mov, .mkv, .m4v) with `audio` muxed in, or a
@@ -272,6 +282,10 @@ fn write(
             });
         }
         for i in 0..frames {
+            if job.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                result = Err(Error::Interrupted);
+                break;
+            }
             let Ok((frame, d, r)) = receivers[i % workers].recv() else {
                 break;
             };
