@@ -194,7 +194,7 @@ fn interrupted_leaves_nothing(signal: &str, output: &str) {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let tg = repo("data/speech/bobby_phones.TextGrid");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_oris"))
+    let child = Command::new(env!("CARGO_BIN_EXE_oris"))
         .args([
             "animate",
             "-t",
