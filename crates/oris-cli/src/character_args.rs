@@ -74,45 +74,9 @@ pub fn parse_view(s: &str) -> Result<oris::render::View> {
         .map_err(|e: oris::render::ParseViewError| crate::input_error(e.to_string()))
 }
 
-/// The same file, whether it exists yet or not: its canonical path, or its folder's
-/// canonical path and its name.
-fn identity(p: &std::path::Path) -> Option<PathBuf> {
-    if let Ok(c) = p.canonicalize() {
-        return Some(c);
-    }
-    let dir = match p.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => std::path::Path::new("."),
-    };
-    Some(dir.canonicalize().ok()?.join(p.file_name()?))
-}
-
 /// Refuse an output that would overwrite an input, or two outputs that are one file.
 pub fn check_outputs(inputs: &[&std::path::Path], outputs: &[&std::path::Path]) -> Result<()> {
-    let ins: Vec<(PathBuf, &std::path::Path)> = inputs
-        .iter()
-        .filter_map(|p| Some((identity(p)?, *p)))
-        .collect();
-    let mut seen: Vec<(PathBuf, &std::path::Path)> = Vec::new();
-    for out in outputs {
-        let Some(id) = identity(out) else { continue };
-        if let Some((_, i)) = ins.iter().find(|(c, _)| *c == id) {
-            return Err(crate::input_error(format!(
-                "{}: this output is the input {}; choose another name",
-                out.display(),
-                i.display()
-            )));
-        }
-        if let Some((_, o)) = seen.iter().find(|(c, _)| *c == id) {
-            return Err(crate::input_error(format!(
-                "{} and {} are one file; give each output its own name",
-                o.display(),
-                out.display()
-            )));
-        }
-        seen.push((id, out));
-    }
-    Ok(())
+    Ok(oris::check_outputs(inputs, outputs)?)
 }
 
 impl FaceArgs {

@@ -6,7 +6,7 @@ use crate::animate_cmd::{run, CommonArgs};
 use crate::input_error;
 use anyhow::Result;
 use clap::Args;
-use oris::{Flite, Speech, TextOptions};
+use oris::{Speech, TextOptions};
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -49,26 +49,7 @@ pub fn run_say(a: SayArgs) -> Result<()> {
         (Some(_), Some(_)) => return Err(input_error("give the text or --text-file, not both")),
         (None, None) => return Err(input_error("give the text to say, or --text-file")),
     };
-    let (language, why) = match &a.language {
-        Some(l) => (l.clone(), "as asked".to_string()),
-        None => oris::synth::identify_language(&text),
-    };
-    let english = oris::synth::is_english(&language);
-    let use_flite = match a.synthesizer.as_str() {
-        "flite" if !english => {
-            return Err(input_error(format!(
-                "--synthesizer flite speaks English; the language is {language} ({why})"
-            )))
-        }
-        "flite" => true,
-        "espeak" => false,
-        "auto" => english,
-        other => {
-            return Err(input_error(format!(
-                "unknown --synthesizer '{other}': choose auto, flite or espeak"
-            )))
-        }
-    };
+    let choice = oris::synth::Choice::new(a.language.as_deref(), &text, &a.synthesizer)?;
     if let Some(p) = &a.phones {
         if !p.to_string_lossy().to_lowercase().ends_with(".textgrid") {
             return Err(input_error(format!(
@@ -84,18 +65,13 @@ pub fn run_say(a: SayArgs) -> Result<()> {
         .collect();
     let inputs: Vec<&std::path::Path> = a.text_file.iter().map(|p| p.as_path()).collect();
     a.common.check_outputs(&inputs, &more)?;
-    let synth: Box<dyn oris::Synthesizer> = if use_flite {
-        Box::new(Flite::find()?)
-    } else {
-        Box::new(oris::EspeakSynth::find()?)
-    };
-    let voice = a
-        .voice
-        .clone()
-        .or_else(|| (!use_flite).then(|| oris::espeak::voice_for(&language)));
+    let synth = choice.synthesizer()?;
+    let voice = a.voice.clone().or(choice.voice.clone());
     if !a.common.quiet {
         eprintln!(
-            "oris: language {language}: {why}; {} speaks it{}",
+            "oris: language {}: {}; {} speaks it{}",
+            choice.language,
+            choice.why,
             synth.name(),
             voice
                 .as_deref()

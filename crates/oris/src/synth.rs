@@ -635,6 +635,62 @@ pub fn identify_language(text: &str) -> (String, String) {
     }
 }
 
+/// Which synthesizer speaks a text, in which language and voice, and why.
+#[derive(Clone, Debug)]
+pub struct Choice {
+    /// The language (BCP-47 or ISO 639-3).
+    pub language: String,
+    /// Why that language ("as asked", or how it was identified).
+    pub why: String,
+    /// Flite (English) rather than espeak-ng.
+    pub flite: bool,
+    /// The espeak-ng voice of the language, when espeak-ng speaks.
+    pub voice: Option<String>,
+}
+
+impl Choice {
+    /// The language given or identified from `text`; `preference` is auto (flite for
+    /// English, espeak-ng for the rest), flite or espeak.
+    pub fn new(language: Option<&str>, text: &str, preference: &str) -> Result<Choice> {
+        let (language, why) = match language {
+            Some(l) => (l.to_string(), "as asked".to_string()),
+            None => identify_language(text),
+        };
+        let english = is_english(&language);
+        let flite = match preference {
+            "flite" if !english => {
+                return Err(Error::input(format!(
+                    "--synthesizer flite speaks English; the language is {language} ({why})"
+                )))
+            }
+            "flite" => true,
+            "espeak" => false,
+            "auto" => english,
+            other => {
+                return Err(Error::input(format!(
+                    "unknown --synthesizer '{other}': choose auto, flite or espeak"
+                )))
+            }
+        };
+        let voice = (!flite).then(|| crate::espeak::voice_for(&language));
+        Ok(Choice {
+            language,
+            why,
+            flite,
+            voice,
+        })
+    }
+
+    /// The chosen synthesizer, found at run time.
+    pub fn synthesizer(&self) -> Result<Box<dyn Synthesizer>> {
+        Ok(if self.flite {
+            Box::new(Flite::find()?)
+        } else {
+            Box::new(EspeakSynth::find()?)
+        })
+    }
+}
+
 /// True for English language tags.
 pub fn is_english(language: &str) -> bool {
     let l = language.to_lowercase();
