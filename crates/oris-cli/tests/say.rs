@@ -24,14 +24,18 @@ fn err(o: &Output) -> String {
 }
 
 fn have(program: &str, require: &str) -> bool {
-    let ok = Command::new(program)
-        .arg(if program == "flite" {
-            "-lv"
-        } else {
-            "-version"
-        })
-        .output()
-        .is_ok_and(|o| o.status.success());
+    // an override that names no program means the program is missing, as oris sees it
+    let overridden = std::env::var_os(format!("ORIS_{}", program.to_uppercase()))
+        .is_some_and(|p| !std::path::Path::new(&p).is_file());
+    let ok = !overridden
+        && Command::new(program)
+            .arg(if program == "flite" {
+                "-lv"
+            } else {
+                "-version"
+            })
+            .output()
+            .is_ok_and(|o| o.status.success());
     if !ok && std::env::var_os(require).is_some() {
         panic!("{program} not found and {require} is set");
     }
