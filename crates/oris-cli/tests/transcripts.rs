@@ -60,10 +60,13 @@ fn frames(transcript: &str, extra: &[&str], env: &[(&str, &str)]) -> (Output, us
 }
 
 fn have_espeak() -> bool {
-    let ok = Command::new("espeak-ng")
-        .arg("--version")
-        .output()
-        .is_ok_and(|o| o.status.success());
+    // an override that names no program means espeak-ng is missing, as oris sees it
+    let overridden = std::env::var_os("ORIS_ESPEAK").is_some_and(|p| !Path::new(&p).is_file());
+    let ok = !overridden
+        && Command::new("espeak-ng")
+            .arg("--version")
+            .output()
+            .is_ok_and(|o| o.status.success());
     if !ok && std::env::var_os("ORIS_REQUIRE_ESPEAK").is_some() {
         panic!("espeak-ng not found and ORIS_REQUIRE_ESPEAK is set (apt-get install espeak-ng)");
     }
