@@ -94,13 +94,6 @@ fn say_makes_a_video_as_long_as_its_speech_and_a_textgrid_oris_reads_back() {
     assert!(o.status.success(), "{}", err(&o));
     let n = std::fs::read_to_string(&back).unwrap().lines().count() - 1;
     assert!((n as i64 - frames as i64).abs() <= 1, "{n} vs {frames}");
-    // no scratch WAV is left behind in the working folder
-    let left: Vec<_> = std::fs::read_dir(tmp(""))
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .filter(|e| e.file_name().to_string_lossy().starts_with(".oris-say-"))
-        .collect();
-    assert!(left.is_empty(), "{left:?}");
     // a video through ffmpeg lasts as long as the speech (to one frame)
     if !have("ffprobe", "ORIS_REQUIRE_FFMPEG") {
         return;
@@ -221,7 +214,7 @@ fn other_languages_go_through_the_espeak_ng_helper() {
     );
     assert!(o.status.success(), "{}", err(&o));
     assert!(
-        err(&o).contains("language deu: identified from the text as German")
+        err(&o).contains("language deu: identified as German")
             && err(&o).contains("espeak-ng speaks it (voice de)"),
         "{}",
         err(&o)

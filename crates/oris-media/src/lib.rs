@@ -28,7 +28,8 @@ pub use error::MediaError;
 pub use probe::{probe, Probe, StreamInfo};
 pub use sequence::{FrameSequence, SequenceStats};
 pub use tools::{
-    find_espeak, find_ffmpeg, find_ffprobe, package_of, ESPEAK_ENV, FFMPEG_ENV, FFPROBE_ENV,
+    find_espeak, find_ffmpeg, find_ffprobe, find_program, package_of, ESPEAK_ENV, FFMPEG_ENV,
+    FFPROBE_ENV,
 };
 pub use video::{EncodeStats, PixelFormat, VideoEncoder, VideoSpec, DEFAULT_X264_PARAMS};
 pub use wav::write_wav_atomic;

@@ -31,6 +31,11 @@ pub fn find_espeak() -> Option<PathBuf> {
     locate(ESPEAK_ENV, "espeak-ng", None).ok()
 }
 
+/// Any program oris runs: `$ENV` if set (and then only that), else `name` on PATH.
+pub fn find_program(env: &str, name: &str) -> Option<PathBuf> {
+    locate(env, name, None).ok()
+}
+
 /// The Debian package that brings a program oris runs, for "install ..." messages.
 pub fn package_of(program: &str) -> &'static str {
     match program {

@@ -293,16 +293,16 @@ pub fn read(
                         .copied()
                         .filter(|&i| kinds[i].0 == want)
                         .max_by_key(|&i| {
+                            // SPPAS: PhonAlign beats Phonetization, TokensAlign beats Tokens
                             let n = t.tiers[i].name.to_lowercase();
-                            let aligned = n.contains("align") as usize;
-                            let unaligned = (n.contains("phonetization")
-                                || n.contains("tokens") && !aligned.eq(&1))
-                                as usize;
+                            let aligned = n.contains("align");
+                            let unaligned =
+                                !aligned && (n.contains("phonetization") || n.contains("tokens"));
                             (
                                 aligned,
-                                1 - unaligned,
+                                !unaligned,
                                 t.tiers[i].segments.len(),
-                                usize::MAX - i,
+                                std::cmp::Reverse(i),
                             )
                         })
                 })

@@ -548,12 +548,18 @@ fn detect_language(words: &[Word], lexicon: &Lexicon) -> (String, String) {
     if words.is_empty() {
         return ("en-US".into(), "no words".into());
     }
-    let coverage = lexicon.coverage(words.iter().map(|w| w.text.as_str()));
-    let text: String = words
-        .iter()
-        .map(|w| w.text.as_str())
-        .collect::<Vec<_>>()
-        .join(" ");
+    let text: Vec<&str> = words.iter().map(|w| w.text.as_str()).collect();
+    identify_language(&text.join(" "), lexicon)
+}
+
+/// The language of some words (BCP-47 or ISO 639-3 code) and the reason, from language
+/// identification (whatlang) and the English lexicon's coverage of the words: English when
+/// 80% of them are in it; otherwise whatlang's language when the script is not Latin (it says
+/// much even in one word), or, for Latin text of three words or more, when whatlang is
+/// reliable or fairly confident or under 70% of the words are English; English when unsure.
+pub fn identify_language(text: &str, lexicon: &Lexicon) -> (String, String) {
+    let words: Vec<&str> = text.split_whitespace().collect();
+    let coverage = lexicon.coverage(words.iter().copied());
     if coverage >= 0.8 {
         return (
             "en-US".into(),
@@ -563,17 +569,16 @@ fn detect_language(words: &[Word], lexicon: &Lexicon) -> (String, String) {
             ),
         );
     }
-    // a script other than Latin says much even from one word; Latin words need several
-    // and a reliable identification
     let trusted = |info: &whatlang::Info| {
         info.script() != whatlang::Script::Latin
-            || (info.is_reliable() && words.len() >= 3 && coverage < 0.5)
+            || words.len() >= 3
+                && (info.is_reliable() || info.confidence() >= 0.2 || coverage < 0.7)
     };
-    match whatlang::detect(&text) {
+    match whatlang::detect(text) {
         Some(info) if info.lang() != whatlang::Lang::Eng && trusted(&info) => (
             info.lang().code().to_string(),
             format!(
-                "identified from the words as {} (script {}, confidence {:.2}); only {:.0}% are in the English lexicon",
+                "identified as {} (script {}, confidence {:.2}; {:.0}% of the words are in the English lexicon)",
                 info.lang().eng_name(),
                 info.script().name(),
                 info.confidence(),

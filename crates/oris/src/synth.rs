@@ -62,15 +62,7 @@ impl Flite {
     /// Flite from `$ORIS_FLITE`, else `flite` on PATH; an error naming the package if
     /// neither is there.
     pub fn find() -> Result<Flite> {
-        let from_env = std::env::var_os(FLITE_ENV).filter(|v| !v.is_empty());
-        let program = match from_env {
-            Some(p) => Some(PathBuf::from(p)).filter(|p| p.is_file()),
-            None => std::env::var_os("PATH").and_then(|path| {
-                std::env::split_paths(&path)
-                    .map(|d| d.join("flite"))
-                    .find(|p| p.is_file())
-            }),
-        };
+        let program = oris_media::find_program(FLITE_ENV, "flite");
         program.map(|program| Flite { program }).ok_or_else(|| {
             Error::Missing(format!(
                 "flite was not found: install it (apt-get install {}) or set {FLITE_ENV}",
@@ -97,6 +89,31 @@ pub fn parse_psdur(text: &str) -> Result<Vec<(String, f64)>> {
         .collect()
 }
 
+/// Run a synthesizer program that writes its speech to a WAV: `cmd` with `wav_flag` and a
+/// scratch WAV path, then `tail`; its output, and the WAV read back when it succeeded.
+fn run_to_wav(
+    mut cmd: Command,
+    program: &Path,
+    wav_flag: &str,
+    tail: &[&str],
+) -> Result<(std::process::Output, Option<Audio>)> {
+    let dir = tempfile::tempdir().map_err(|e| Error::Write {
+        path: std::env::temp_dir(),
+        source: e,
+    })?;
+    let wav = dir.path().join("speech.wav");
+    cmd.arg(wav_flag).arg(&wav).args(tail);
+    let out = cmd
+        .output()
+        .map_err(|e| Error::Missing(format!("cannot run {}: {e}", program.display())))?;
+    let audio = if out.status.success() && wav.is_file() {
+        Some(oris_media::read_audio(&wav)?)
+    } else {
+        None
+    };
+    Ok((out, audio))
+}
+
 impl Synthesizer for Flite {
     fn name(&self) -> &str {
         "flite"
@@ -108,11 +125,6 @@ impl Synthesizer for Flite {
         voice: Option<&str>,
         rate_wpm: Option<f64>,
     ) -> Result<Synthesis> {
-        let dir = tempfile::tempdir().map_err(|e| Error::Write {
-            path: std::env::temp_dir(),
-            source: e,
-        })?;
-        let wav = dir.path().join("speech.wav");
         let mut cmd = Command::new(&self.program);
         cmd.args(["-voice", voice.unwrap_or("slt"), "-psdur"]);
         if let Some(r) = rate_wpm {
@@ -123,11 +135,9 @@ impl Synthesizer for Flite {
             }
             cmd.args(["--setf", &format!("duration_stretch={:.4}", FLITE_WPM / r)]);
         }
-        cmd.arg("-t").arg(text).arg("-o").arg(&wav);
-        let out = cmd
-            .output()
-            .map_err(|e| Error::Missing(format!("cannot run {}: {e}", self.program.display())))?;
-        if !out.status.success() || !wav.is_file() {
+        cmd.arg("-t").arg(text);
+        let (out, audio) = run_to_wav(cmd, &self.program, "-o", &[])?;
+        let Some(audio) = audio else {
             let why = String::from_utf8_lossy(&out.stderr).trim().to_string();
             return Err(
                 if why.contains("not a known voice") || why.contains("voice") {
@@ -139,8 +149,7 @@ impl Synthesizer for Flite {
                     Error::Missing(format!("flite failed: {why}"))
                 },
             );
-        }
-        let audio = oris_media::read_audio(&wav)?;
+        };
         let ends = parse_psdur(&String::from_utf8_lossy(&out.stdout))?;
         let mut phones = Vec::with_capacity(ends.len());
         let mut t = 0.0;
@@ -182,23 +191,13 @@ impl EspeakSynth {
     /// The helper from `$ORIS_ESPEAK_HELPER`, else `oris-espeak` beside this program or on
     /// PATH; an error saying how to build it if none is there.
     pub fn find() -> Result<EspeakSynth> {
-        let candidates: Vec<PathBuf> =
-            match std::env::var_os(ESPEAK_HELPER_ENV).filter(|v| !v.is_empty()) {
-                Some(p) => vec![PathBuf::from(p)],
-                None => std::env::current_exe()
-                    .ok()
-                    .and_then(|e| e.parent().map(|d| d.join("oris-espeak")))
-                    .into_iter()
-                    .chain(std::env::var_os("PATH").into_iter().flat_map(|path| {
-                        std::env::split_paths(&path)
-                            .map(|d| d.join("oris-espeak"))
-                            .collect::<Vec<_>>()
-                    }))
-                    .collect(),
-            };
-        candidates
-            .into_iter()
-            .find(|p| p.is_file())
+        // beside this program (where a release build can put both), else as the lookup says
+        let beside = std::env::current_exe()
+            .ok()
+            .and_then(|e| e.parent().map(|d| d.join("oris-espeak")))
+            .filter(|p| p.is_file() && std::env::var_os(ESPEAK_HELPER_ENV).is_none());
+        beside
+            .or_else(|| oris_media::find_program(ESPEAK_HELPER_ENV, "oris-espeak"))
             .map(|program| EspeakSynth { program })
             .ok_or_else(|| {
                 Error::Missing(format!(
@@ -239,21 +238,12 @@ impl Synthesizer for EspeakSynth {
         voice: Option<&str>,
         rate_wpm: Option<f64>,
     ) -> Result<Synthesis> {
-        let dir = tempfile::tempdir().map_err(|e| Error::Write {
-            path: std::env::temp_dir(),
-            source: e,
-        })?;
-        let wav = dir.path().join("speech.wav");
         let mut cmd = Command::new(&self.program);
-        cmd.args(["--voice", voice.unwrap_or("en-us"), "--ipa", "--wav"])
-            .arg(&wav);
+        cmd.args(["--voice", voice.unwrap_or("en-us"), "--ipa"]);
         if let Some(r) = rate_wpm {
             cmd.args(["--rate", &format!("{}", r.round())]);
         }
-        let out =
-            cmd.arg("--").arg(text).output().map_err(|e| {
-                Error::Missing(format!("cannot run {}: {e}", self.program.display()))
-            })?;
+        let (out, audio) = run_to_wav(cmd, &self.program, "--wav", &["--", text])?;
         match out.status.code() {
             Some(0) => {}
             Some(2) => {
@@ -271,7 +261,7 @@ impl Synthesizer for EspeakSynth {
         }
         let report: EspeakReport = serde_json::from_slice(&out.stdout)
             .map_err(|e| Error::Missing(format!("oris-espeak printed no report: {e}")))?;
-        let audio = oris_media::read_audio(&wav)?;
+        let audio = audio.ok_or_else(|| Error::Missing("oris-espeak wrote no WAV".into()))?;
         let rate = report.sample_rate as f64;
         let alphabets = Alphabets::dectalk();
         let mut phones = Vec::with_capacity(report.phonemes.len());
@@ -595,9 +585,8 @@ fn place_words(text: &str, phones: &[Label], lexicon: &Lexicon) -> Vec<Word> {
     out
 }
 
-/// The language of a text to speak (BCP-47 or ISO 639-3 code) and the reason: identified
-/// with whatlang (a script other than Latin says much even in a few words; Latin text needs
-/// three words or more and a reliable identification), English when unsure.
+/// The language of a text to speak (its words, marks left out) and the reason, by the rule
+/// transcripts use ([`crate::source::identify_language`]).
 pub fn identify_language(text: &str) -> (String, String) {
     let words: String = match parse_marks(text, &Expressions::embedded()) {
         Ok(pieces) => pieces
@@ -610,29 +599,7 @@ pub fn identify_language(text: &str) -> (String, String) {
             .join(" "),
         Err(_) => text.to_string(),
     };
-    // whatlang is unsure of short Latin-script lines: the English lexicon's coverage of
-    // the words decides with it
-    let coverage = Lexicon::cmudict().coverage(words.split_whitespace());
-    match whatlang::detect(&words) {
-        Some(info)
-            if info.lang() != whatlang::Lang::Eng
-                && (info.script() != whatlang::Script::Latin
-                    || (info.is_reliable() || info.confidence() >= 0.2 || coverage < 0.7)
-                        && words.split_whitespace().count() >= 3) =>
-        {
-            (
-                info.lang().code().to_string(),
-                format!(
-                    "identified from the text as {} (script {}, confidence {:.2}; {:.0}% of the words are in the English lexicon)",
-                    info.lang().eng_name(),
-                    info.script().name(),
-                    info.confidence(),
-                    100.0 * coverage
-                ),
-            )
-        }
-        _ => ("en-US".into(), "English unless the text says otherwise".into()),
-    }
+    crate::source::identify_language(&words, Lexicon::cmudict())
 }
 
 /// Which synthesizer speaks a text, in which language and voice, and why.
