@@ -174,13 +174,13 @@ pub fn run_animate(a: AnimateArgs) -> Result<()> {
             model: a.model.clone(),
             language: a.reading.language.clone(),
         };
-        return run(a.common, "animation.mp4", |_| {
+        return run(a.common, "animation.mp4", || {
             let text = text.as_ref().map(|(t, n)| (t.as_str(), n.as_str()));
             let (speech, _) = Speech::from_recording(&audio, text, &options)?;
             Ok((speech, vec![]))
         });
     };
-    run(a.common, "animation.mp4", |_| {
+    run(a.common, "animation.mp4", || {
         Ok((
             Speech::from_transcript_file(&transcript, audio.as_deref(), &opts)?,
             vec![],
@@ -208,7 +208,7 @@ pub fn run_demo(a: DemoArgs) -> Result<()> {
     )?;
     let opts = transcript_options(&a.reading)?;
     let audio = a.reading.audio.clone();
-    run(c, "demo.mp4", |_| {
+    run(c, "demo.mp4", || {
         Ok((Speech::demo(audio.as_deref(), &opts)?, vec![]))
     })
 }
@@ -258,19 +258,42 @@ fn transcript_options(c: &TranscriptArgs) -> Result<TranscriptOptions> {
     })
 }
 
-/// The options are checked first, then the character is loaded, then the speech made (with
-/// the emotion tracks its source asks for, e.g. a text's marks).
+/// The options are checked first, then the speech is made (with the emotion tracks its
+/// source asks for) while the character loads, then every output is checked and written.
 pub fn run(
     c: CommonArgs,
     default_output: &str,
-    speech: impl FnOnce(&oris::Character) -> oris::Result<(Speech, Vec<EmotionTrack>)>,
+    speech: impl FnOnce() -> oris::Result<(Speech, Vec<EmotionTrack>)>,
+) -> Result<()> {
+    run_bound(c, default_output, speech, |made, _| Ok(made))
+}
+
+/// [`run`] for speech that needs the character to be finished (e.g. marks that name its
+/// emotions): `speak` runs while the character loads on another thread, then `bind` gets
+/// what it made with the character.
+pub fn run_bound<P>(
+    c: CommonArgs,
+    default_output: &str,
+    speak: impl FnOnce() -> oris::Result<P>,
+    bind: impl FnOnce(P, &oris::Character) -> oris::Result<(Speech, Vec<EmotionTrack>)>,
 ) -> Result<()> {
     let view = parse_view(&c.view)?;
     let mode: Mode = c.mode.parse().map_err(input_error)?;
     let blend: BlendMode = c.blend.parse().map_err(input_error)?;
     let framing: oris::Framing = c.frame.parse()?;
-    let character = crate::character_args::load(&c.face, &c.library)?;
-    let (speech, marked) = speech(&character)?;
+    // the character (face preparation, rig binding) loads while the speech is made: the
+    // synthesizer, the aligner or the transcript reader keep the other core busy meanwhile
+    let (character, spoken) = std::thread::scope(|s| {
+        let loading = s.spawn(|| crate::character_args::load(&c.face, &c.library));
+        let spoken = speak();
+        let character = loading
+            .join()
+            .unwrap_or_else(|p| std::panic::resume_unwind(p));
+        (character, spoken)
+    });
+    let spoken = spoken?;
+    let character = character?;
+    let (speech, marked) = bind(spoken, &character)?;
     let mut tracks = c
         .emotions
         .iter()

@@ -2,11 +2,12 @@
 //! its voice, through a synthesizer found at run time (flite for English, espeak-ng through
 //! the oris-espeak helper for every language).
 
-use crate::animate_cmd::{run, CommonArgs};
+use crate::animate_cmd::{run_bound, CommonArgs};
 use crate::input_error;
 use anyhow::Result;
 use clap::Args;
-use oris::{Speech, TextOptions};
+use oris::synth::Spoken;
+use oris::TextOptions;
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -49,7 +50,6 @@ pub fn run_say(a: SayArgs) -> Result<()> {
         (Some(_), Some(_)) => return Err(input_error("give the text or --text-file, not both")),
         (None, None) => return Err(input_error("give the text to say, or --text-file")),
     };
-    let choice = oris::synth::Choice::new(a.language.as_deref(), &text, &a.synthesizer)?;
     if let Some(p) = &a.phones {
         if !p.to_string_lossy().to_lowercase().ends_with(".textgrid") {
             return Err(input_error(format!(
@@ -65,20 +65,6 @@ pub fn run_say(a: SayArgs) -> Result<()> {
         .collect();
     let inputs: Vec<&std::path::Path> = a.text_file.iter().map(|p| p.as_path()).collect();
     a.common.check_outputs(&inputs, &more)?;
-    let synth = choice.synthesizer()?;
-    let voice = a.voice.clone().or(choice.voice.clone());
-    if !a.common.quiet {
-        eprintln!(
-            "oris: language {}: {}; {} speaks it{}",
-            choice.language,
-            choice.why,
-            synth.name(),
-            voice
-                .as_deref()
-                .map(|v| format!(" (voice {v})"))
-                .unwrap_or_default()
-        );
-    }
     // the speech goes to a temporary WAV (for the video's audio) when it is not to be kept
     let keep = a.audio_out.clone();
     let scratch = tempfile::Builder::new()
@@ -88,19 +74,35 @@ pub fn run_say(a: SayArgs) -> Result<()> {
         .map_err(|e| anyhow::anyhow!("cannot make a temporary WAV: {e}"))?
         .into_temp_path();
     let wav: PathBuf = keep.clone().unwrap_or_else(|| scratch.to_path_buf());
-    let options = TextOptions {
-        voice,
-        rate: a.rate,
-    };
     let phones_out = a.phones.clone();
-    run(a.common, "speech.mp4", |character| {
-        let (speech, tracks) = Speech::from_text(
-            &text,
-            &options,
-            synth.as_ref(),
-            &character.expressions,
-            &wav,
-        )?;
+    let quiet = a.common.quiet;
+    let (language, synthesizer, rate, asked_voice) = (
+        a.language.clone(),
+        a.synthesizer.clone(),
+        a.rate,
+        a.voice.clone(),
+    );
+    // the language, the synthesizer and the speech itself while the character loads
+    let speak = || {
+        let choice = oris::synth::Choice::new(language.as_deref(), &text, &synthesizer)?;
+        let synth = choice.synthesizer()?;
+        let voice = asked_voice.or(choice.voice.clone());
+        if !quiet {
+            eprintln!(
+                "oris: language {}: {}; {} speaks it{}",
+                choice.language,
+                choice.why,
+                synth.name(),
+                voice
+                    .as_deref()
+                    .map(|v| format!(" (voice {v})"))
+                    .unwrap_or_default()
+            );
+        }
+        Spoken::speak(&text, &TextOptions { voice, rate }, synth.as_ref())
+    };
+    run_bound(a.common, "speech.mp4", speak, |spoken, character| {
+        let (speech, tracks) = spoken.into_speech(&character.expressions, &wav)?;
         if let Some(p) = &phones_out {
             oris::write_atomic(p, oris::textgrid_of(&speech).as_bytes())?;
         }

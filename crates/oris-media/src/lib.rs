@@ -12,7 +12,8 @@
 //! It must not know about faces, muscles, phonemes, timelines or rendering: frames are
 //! bytes with a width and height, audio is samples with a rate and channel count, and the
 //! caller decides which frames to push and when to fall back.
-#![forbid(unsafe_code)]
+// unsafe only in `video::no_huge_pages`, a hook between fork and exec
+#![deny(unsafe_code)]
 #![warn(missing_docs)]
 mod audio;
 mod error;

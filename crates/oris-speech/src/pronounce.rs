@@ -36,8 +36,11 @@ pub struct LexiconError {
 /// pronunciations are slices of the text compiled in.
 #[derive(Clone, Debug, Default)]
 pub struct Lexicon {
-    /// Normalised word -> pronunciations, each its symbols separated by spaces.
-    entries: HashMap<Cow<'static, str>, Vec<Cow<'static, str>>>,
+    /// Normalised word -> its pronunciations: a range of `phones`.
+    entries: HashMap<Cow<'static, str>, (u32, u32)>,
+    /// Every pronunciation, its symbols separated by spaces; a word's are consecutive (one
+    /// allocation for the whole dictionary, not one per word).
+    phones: Vec<Cow<'static, str>>,
 }
 
 /// The entries of a lexicon text: (line, word as written, variant or not, phones).
@@ -68,7 +71,7 @@ fn entries<'t>(
             }
             _ => (head, false),
         };
-        if normalise(word).is_empty() {
+        if normalise_cow(word).is_empty() {
             return Some(Err(err(format!("'{head}' is not a word"))));
         }
         Some(Ok((word, variant, phones)))
@@ -81,7 +84,8 @@ impl Lexicon {
         static L: OnceLock<Lexicon> = OnceLock::new();
         L.get_or_init(|| {
             let mut l = Lexicon::default();
-            l.entries.reserve(135_000);
+            l.entries.reserve(126_000);
+            l.phones.reserve(135_200);
             for e in entries(CMUDICT, "<embedded cmudict>") {
                 let (word, variant, phones) = e.expect("the embedded CMUdict parses");
                 l.insert(normalise_cow(word), variant, Cow::Borrowed(phones), None);
@@ -100,11 +104,32 @@ impl Lexicon {
         replaced: Option<&mut HashSet<String>>,
     ) {
         let clear = !variant && replaced.is_some_and(|r| r.insert(key.to_string()));
-        let list = self.entries.entry(key).or_default();
-        if clear {
-            list.clear();
+        let end = self.phones.len() as u32;
+        match self.entries.get_mut(&key) {
+            None => {
+                self.entries.insert(key, (end, end + 1));
+                self.phones.push(phones);
+            }
+            Some(range) if clear => {
+                // replaced: the old pronunciations are left unreferenced
+                *range = (end, end + 1);
+                self.phones.push(phones);
+            }
+            Some(range) if range.1 == end => {
+                range.1 += 1;
+                self.phones.push(phones);
+            }
+            Some(range) => {
+                // another variant of a word given earlier: its list moves to the end
+                let (a, b) = *range;
+                *range = (end, end + (b - a) + 1);
+                for k in a..b {
+                    let p = self.phones[k as usize].clone();
+                    self.phones.push(p);
+                }
+                self.phones.push(phones);
+            }
         }
-        list.push(phones);
     }
 
     /// Add entries in CMUdict's format: `word PH PH ...`, a variant as `word(2) ...`, `#`
@@ -130,7 +155,7 @@ impl Lexicon {
     pub fn pronunciations(&self, word: &str) -> Option<&[Cow<'static, str>]> {
         self.entries
             .get(normalise_cow(word).as_ref())
-            .map(|v| v.as_slice())
+            .map(|&(a, b)| &self.phones[a as usize..b as usize])
             .filter(|v| !v.is_empty())
     }
 
@@ -170,6 +195,12 @@ impl Lexicon {
 /// [`normalise`] without a copy when the word is already normal.
 fn normalise_cow(word: &str) -> Cow<'_, str> {
     let t = word.trim_matches(|c: char| !c.is_alphanumeric());
+    if t.is_ascii() {
+        if t.bytes().any(|b| b.is_ascii_uppercase()) {
+            return Cow::Owned(t.to_ascii_lowercase());
+        }
+        return Cow::Borrowed(t);
+    }
     if t.chars().any(|c| c.is_uppercase()) {
         Cow::Owned(t.to_lowercase())
     } else {
@@ -255,6 +286,18 @@ mod tests {
         .unwrap();
         l.add("# mine\ntomato T OW0 M EY1 T OW0\n", "b").unwrap();
         assert_eq!(l.pronunciations("tomato").unwrap().len(), 1);
+        // a variant for a word given before other words: its list grows, theirs stay
+        l.add("potato P AH0 T EY1 T OW2\n", "c").unwrap();
+        l.add("tomato(2) T AH0 M AA1 T OW2\n", "d").unwrap();
+        assert_eq!(
+            l.pronunciations("tomato").unwrap(),
+            ["T OW0 M EY1 T OW0", "T AH0 M AA1 T OW2"]
+        );
+        assert_eq!(l.pronunciations("Potato,").unwrap(), ["P AH0 T EY1 T OW2"]);
+        assert_eq!(
+            Lexicon::cmudict().pronunciations("READ").unwrap(),
+            ["R EH1 D", "R IY1 D"]
+        );
         let e = l.add("ok OW1 K EY1\nbroken\n", "c.dict").unwrap_err();
         assert_eq!((e.line, e.source_name.as_str()), (2, "c.dict"));
         assert!(e.to_string().contains("'broken' has no phones"));

@@ -67,6 +67,7 @@ mod error;
 pub mod espeak;
 pub mod evaluate;
 pub mod export;
+mod marks;
 pub mod measure;
 mod paths;
 mod performance;

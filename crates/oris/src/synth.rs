@@ -377,99 +377,7 @@ fn ipa_known(alphabets: &Alphabets, name: &str) -> String {
     }
 }
 
-/// A piece of marked-up text.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Piece {
-    /// Words to speak.
-    Text(String),
-    /// Silence, seconds.
-    Pause(f64),
-    /// An emotion from the next word on (`neutral` ends the emotions), at a weight 0..1.
-    Emotion(String, f32),
-}
-
-/// Split text at its marks: `[happiness 0.6]`, `[sadness]` (weight 1), `[neutral]`,
-/// `[pause 300ms]`, `[pause 0.5s]`, `[pause 1]` (seconds). A bad mark is an error naming its
-/// column (1-based, in characters).
-pub fn parse_marks(text: &str, emotions: &Expressions) -> Result<Vec<Piece>> {
-    let mut out = Vec::new();
-    let mut rest = String::new();
-    let chars: Vec<char> = text.chars().collect();
-    let mut i = 0;
-    while i < chars.len() {
-        let c = chars[i];
-        if c != '[' {
-            if c == ']' {
-                return Err(Error::input(format!("column {}: ']' without '['", i + 1)));
-            }
-            rest.push(c);
-            i += 1;
-            continue;
-        }
-        let col = i + 1;
-        let close = chars[i..]
-            .iter()
-            .position(|&x| x == ']')
-            .map(|k| i + k)
-            .ok_or_else(|| Error::input(format!("column {col}: '[' without ']'")))?;
-        let mark: String = chars[i + 1..close].iter().collect();
-        let fields: Vec<&str> = mark.split_whitespace().collect();
-        let bad = |why: String| Error::input(format!("column {col}: mark [{mark}]: {why}"));
-        if !rest.trim().is_empty() {
-            out.push(Piece::Text(rest.trim().to_string()));
-        }
-        rest.clear();
-        match fields.as_slice() {
-            ["pause", d] => {
-                let secs = if let Some(ms) = d.strip_suffix("ms") {
-                    ms.parse::<f64>().map(|x| x / 1000.0)
-                } else {
-                    d.trim_end_matches('s').parse::<f64>()
-                }
-                .ok()
-                .filter(|x| x.is_finite() && *x >= 0.0 && *x <= 60.0)
-                .ok_or_else(|| bad(format!("'{d}' is not a duration (300ms, 0.5s) up to 60 s")))?;
-                out.push(Piece::Pause(secs));
-            }
-            ["neutral"] => out.push(Piece::Emotion("neutral".into(), 0.0)),
-            [name] | [name, _] => {
-                let weight = match fields.get(1) {
-                    Some(w) => w
-                        .parse::<f32>()
-                        .ok()
-                        .filter(|x| (0.0..=1.0).contains(x))
-                        .ok_or_else(|| bad(format!("'{w}' is not a weight 0..1")))?,
-                    None => 1.0,
-                };
-                if !emotions.emotions.contains_key(*name) {
-                    return Err(bad(format!(
-                        "unknown mark '{name}' (pause, neutral, or an emotion: {})",
-                        emotions
-                            .emotions
-                            .keys()
-                            .cloned()
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    )));
-                }
-                out.push(Piece::Emotion(name.to_string(), weight));
-            }
-            _ => {
-                return Err(bad(
-                    "expected [EMOTION WEIGHT], [neutral] or [pause 300ms]".into()
-                ))
-            }
-        }
-        i = close + 1;
-    }
-    if !rest.trim().is_empty() {
-        out.push(Piece::Text(rest.trim().to_string()));
-    }
-    if !out.iter().any(|p| matches!(p, Piece::Text(_))) {
-        return Err(Error::input("the text has no words to say"));
-    }
-    Ok(out)
-}
+pub use crate::marks::{check_emotions, parse_marks, split_marks, EmotionMark, Piece};
 
 /// How to speak text.
 #[derive(Clone, Debug, Default)]
@@ -482,7 +390,8 @@ pub struct TextOptions {
 
 impl Speech {
     /// Speak marked-up text: the speech (audio written to `audio_out`, a WAV) and the
-    /// emotion tracks its marks ask for.
+    /// emotion tracks its marks ask for. The marks are checked against `expressions`
+    /// before anything is spoken; [`Spoken`] splits the two steps.
     pub fn from_text(
         text: &str,
         options: &TextOptions,
@@ -490,13 +399,40 @@ impl Speech {
         expressions: &Expressions,
         audio_out: &Path,
     ) -> Result<(Speech, Vec<EmotionTrack>)> {
-        let pieces = parse_marks(text, expressions)?;
+        parse_marks(text, expressions)?;
+        Spoken::speak(text, options, synth)?.into_speech(expressions, audio_out)
+    }
+}
+
+/// Marked-up text spoken, its emotion marks not yet bound to a library: what
+/// [`Speech::from_text`] makes before it needs the character, so that a front end can speak
+/// while the character loads.
+#[derive(Clone, Debug)]
+pub struct Spoken {
+    text: String,
+    synth: String,
+    audio: Audio,
+    labels: Vec<Label>,
+    alphabet: Alphabet,
+    /// (start, emotion, weight) of each emotion mark.
+    marks: Vec<(f64, String, f32)>,
+    named: Vec<EmotionMark>,
+    /// The stretches of words, as spoken.
+    spoken: Vec<String>,
+    /// The synthesizer's own word times, when every stretch had them.
+    reported: Option<Vec<(f64, String)>>,
+}
+
+impl Spoken {
+    /// Split the text at its marks (their syntax checked, emotion names not yet), have
+    /// `synth` speak each stretch of words, and join the audio with the pauses asked for.
+    pub fn speak(text: &str, options: &TextOptions, synth: &dyn Synthesizer) -> Result<Spoken> {
+        let (pieces, named) = split_marks(text)?;
         let mut audio: Option<Audio> = None;
         let mut labels: Vec<Label> = Vec::new();
         let mut marks: Vec<(f64, String, f32)> = Vec::new();
         let mut pending: Option<(String, f32)> = None;
         let mut spoken: Vec<String> = Vec::new();
-        // the synthesizer's own word times, while every stretch has them
         let mut reported: Option<Vec<(f64, String)>> = Some(Vec::new());
         let mut alphabet = Alphabet::Arpabet;
         for piece in &pieces {
@@ -551,25 +487,46 @@ impl Speech {
                 }
             }
         }
-        let audio = audio.expect("the text has words");
-        let duration = audio.duration();
+        Ok(Spoken {
+            text: text.to_string(),
+            synth: synth.name().to_string(),
+            audio: audio.expect("the text has words"),
+            labels,
+            alphabet,
+            marks,
+            named,
+            spoken,
+            reported,
+        })
+    }
+
+    /// The speech, once the emotion marks hold against `expressions` (else an error naming
+    /// the mark's column): phones resolved, words placed, the emotion tracks of the marks,
+    /// and the audio written to `audio_out` (a WAV).
+    pub fn into_speech(
+        self,
+        expressions: &Expressions,
+        audio_out: &Path,
+    ) -> Result<(Speech, Vec<EmotionTrack>)> {
+        check_emotions(&self.named, expressions)?;
+        let duration = self.audio.duration();
         let (phones, alphabet) = resolve_phones(
-            &labels,
-            Some(alphabet),
+            &self.labels,
+            Some(self.alphabet),
             Alphabets::dectalk(),
             Inventory::dectalk(),
             Some(duration),
         )
-        .map_err(|e| Error::Missing(format!("{}: {e}", synth.name())))?;
-        let words = match &reported {
-            Some(r) if !r.is_empty() => words_at(r, &labels),
-            _ => place_words(&spoken.join(" "), &labels, Lexicon::cmudict()),
+        .map_err(|e| Error::Missing(format!("{}: {e}", self.synth)))?;
+        let words = match &self.reported {
+            Some(r) if !r.is_empty() => words_at(r, &self.labels),
+            _ => place_words(&self.spoken.join(" "), &self.labels, Lexicon::cmudict()),
         };
-        let tracks = emotion_tracks(&marks, duration, expressions)?;
-        oris_media::write_wav_atomic(&audio, audio_out)?;
+        let tracks = emotion_tracks(&self.marks, duration, expressions)?;
+        oris_media::write_wav_atomic(&self.audio, audio_out)?;
         let notes = vec![format!(
             "{}: {} phones, {:.2} s, phone times from the synthesizer",
-            synth.name(),
+            self.synth,
             phones.len(),
             duration
         )];
@@ -579,9 +536,9 @@ impl Speech {
                 words,
                 duration,
                 alphabet,
-                name: format!("\"{}\"", text.chars().take(40).collect::<String>()),
+                name: format!("\"{}\"", self.text.chars().take(40).collect::<String>()),
                 notes,
-                audio: Some((audio, audio_out.to_path_buf())),
+                audio: Some((self.audio, audio_out.to_path_buf())),
             },
             tracks,
         ))
@@ -688,8 +645,8 @@ pub(crate) fn place_words(text: &str, phones: &[Label], lexicon: &Lexicon) -> Ve
 /// The language of a text to speak (its words, marks left out) and the reason, by the rule
 /// transcripts use ([`crate::source::identify_language`]).
 pub fn identify_language(text: &str) -> (String, String) {
-    let words: String = match parse_marks(text, &Expressions::embedded()) {
-        Ok(pieces) => pieces
+    let words: String = match split_marks(text) {
+        Ok((pieces, _)) => pieces
             .iter()
             .filter_map(|p| match p {
                 Piece::Text(t) => Some(t.as_str()),
