@@ -265,17 +265,19 @@ pub fn run(
     default_output: &str,
     speech: impl FnOnce() -> oris::Result<(Speech, Vec<EmotionTrack>)>,
 ) -> Result<()> {
-    run_bound(c, default_output, speech, |made, _| Ok(made))
+    run_bound(c, default_output, speech, |made, _| Ok(made), |_| Ok(()))
 }
 
 /// [`run`] for speech that needs the character to be finished (e.g. marks that name its
 /// emotions): `speak` runs while the character loads on another thread, then `bind` gets
-/// what it made with the character.
+/// what it made with the character; `last` writes the speech's own outputs (its audio, its
+/// phones) after every other output has been written.
 pub fn run_bound<P>(
     c: CommonArgs,
     default_output: &str,
     speak: impl FnOnce() -> oris::Result<P>,
     bind: impl FnOnce(P, &oris::Character) -> oris::Result<(Speech, Vec<EmotionTrack>)>,
+    last: impl FnOnce(&Speech) -> oris::Result<()>,
 ) -> Result<()> {
     let view = parse_view(&c.view)?;
     let mode: Mode = c.mode.parse().map_err(input_error)?;
@@ -411,6 +413,7 @@ pub fn run_bound<P>(
     for sink in &mut sinks {
         sink.write(&character, &performance)?;
     }
+    last(&speech)?;
     if !c.quiet {
         for b in &bases {
             let w = b.weights(&character, &performance);

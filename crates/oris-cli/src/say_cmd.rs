@@ -65,16 +65,16 @@ pub fn run_say(a: SayArgs) -> Result<()> {
         .collect();
     let inputs: Vec<&std::path::Path> = a.text_file.iter().map(|p| p.as_path()).collect();
     a.common.check_outputs(&inputs, &more)?;
-    // the speech goes to a temporary WAV (for the video's audio) when it is not to be kept
-    let keep = a.audio_out.clone();
+    // the speech goes to a temporary WAV (the video's audio); --audio-out and --phones are
+    // written last, once every other output has been
     let scratch = tempfile::Builder::new()
         .prefix(".oris-say-")
         .suffix(".wav")
         .tempfile()
         .map_err(|e| anyhow::anyhow!("cannot make a temporary WAV: {e}"))?
         .into_temp_path();
-    let wav: PathBuf = keep.clone().unwrap_or_else(|| scratch.to_path_buf());
-    let phones_out = a.phones.clone();
+    let wav: PathBuf = scratch.to_path_buf();
+    let (audio_out, phones_out) = (a.audio_out.clone(), a.phones.clone());
     let quiet = a.common.quiet;
     let (language, synthesizer, rate, asked_voice) = (
         a.language.clone(),
@@ -101,13 +101,19 @@ pub fn run_say(a: SayArgs) -> Result<()> {
         }
         Spoken::speak(&text, &TextOptions { voice, rate }, synth.as_ref())
     };
-    run_bound(a.common, "speech.mp4", speak, |spoken, character| {
-        let (speech, tracks) = spoken.into_speech(&character.expressions, &wav)?;
-        if let Some(p) = &phones_out {
-            oris::write_atomic(p, oris::textgrid_of(&speech).as_bytes())?;
+    let bind = |spoken: Spoken, character: &oris::Character| {
+        spoken.into_speech(&character.expressions, &wav)
+    };
+    let last = |speech: &oris::Speech| {
+        if let (Some(p), Some((audio, _))) = (&audio_out, &speech.audio) {
+            oris::media::write_wav_atomic(audio, p)?;
         }
-        Ok((speech, tracks))
-    })?;
+        if let Some(p) = &phones_out {
+            oris::write_atomic(p, oris::textgrid_of(speech).as_bytes())?;
+        }
+        Ok(())
+    };
+    run_bound(a.common, "speech.mp4", speak, bind, last)?;
     drop(scratch);
     Ok(())
 }

@@ -126,6 +126,44 @@ fn an_output_that_is_an_input_is_refused_and_the_input_kept() {
     assert!(!std::path::Path::new(c).exists());
 }
 
+#[cfg(unix)]
+#[test]
+fn a_fifo_or_device_at_an_output_path_is_refused_and_kept() {
+    use std::os::unix::fs::FileTypeExt;
+    let fifo = tmp("out.fifo");
+    let _ = std::fs::remove_file(&fifo);
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    if !made.is_ok_and(|s| s.success()) {
+        eprintln!("mkfifo is not here; FIFO outputs not tried");
+        return;
+    }
+    let f = fifo.to_str().unwrap();
+    let tg = repo("data/speech/bobby_phones.TextGrid");
+    let t = tg.to_str().unwrap();
+    // every kind of writer: curves (write_atomic), a video, a contact sheet (PNG), a pose
+    for args in [
+        vec!["animate", "-t", t, "--curves", f],
+        vec!["animate", "-t", t, "-o", f],
+        vec!["sheet", "emotions", "-o", f],
+        vec!["pose", "--emotion", "happiness", "-o", f],
+    ] {
+        let o = run(&args);
+        refused(&o, &[f, "is a FIFO (named pipe), not a regular file"]);
+        let t = std::fs::metadata(&fifo).unwrap().file_type();
+        assert!(t.is_fifo(), "{args:?} replaced the FIFO");
+    }
+    // a device: /dev/null stays a device (as root a rename would have replaced its node)
+    if std::path::Path::new("/dev/null").exists() {
+        let o = run(&["animate", "-t", t, "--curves", "/dev/null"]);
+        refused(&o, &["/dev/null: this output is a device"]);
+        assert!(std::fs::metadata("/dev/null")
+            .unwrap()
+            .file_type()
+            .is_char_device());
+    }
+    std::fs::remove_file(&fifo).unwrap();
+}
+
 #[test]
 fn limits_are_stated_and_refused_before_any_work() {
     let tg = repo("data/speech/bobby_phones.TextGrid");

@@ -65,6 +65,29 @@ fn say_makes_a_video_as_long_as_its_speech_and_a_textgrid_oris_reads_back() {
         &[],
     );
     assert!(o.status.success(), "{}", err(&o));
+    // the speech's own outputs are written last: a later output that cannot be written
+    // leaves neither behind
+    let (wav2, tg2) = (tmp("s2.wav"), tmp("s2.TextGrid"));
+    let o = run(
+        &[
+            "say",
+            "Peter picked a bunch of berries.",
+            "--audio-out",
+            wav2.to_str().unwrap(),
+            "--phones",
+            tg2.to_str().unwrap(),
+            "--curves",
+            tmp("no/such/folder/s.csv").to_str().unwrap(),
+            "--quiet",
+        ],
+        &[],
+    );
+    assert_ne!(o.status.code(), Some(0), "{}", err(&o));
+    assert!(err(&o).contains("no/such/folder/s.csv"), "{}", err(&o));
+    assert!(
+        !wav2.exists() && !tg2.exists(),
+        "speech outputs left behind"
+    );
     let audio = std::fs::read(&wav).unwrap();
     // 16 kHz mono 16-bit: the samples after the 44-byte header
     let seconds = (audio.len() - 44) as f64 / 2.0 / 16000.0;

@@ -39,6 +39,42 @@ pub use video::{EncodeStats, PixelFormat, VideoEncoder, VideoSpec, DEFAULT_X264_
 pub use wav::write_wav_atomic;
 pub use yuv::Yuv420;
 
+/// What an existing path is when it is neither a regular file nor a folder (a FIFO, a
+/// device, a socket): an output written there by rename would replace it (as root, even a
+/// device's node), so writers refuse it. `None` for a file, a folder or nothing.
+pub fn special_file(p: &std::path::Path) -> Option<&'static str> {
+    let t = std::fs::metadata(p).ok()?.file_type();
+    if t.is_file() || t.is_dir() {
+        return None;
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return Some("a FIFO (named pipe)");
+        }
+        if t.is_char_device() || t.is_block_device() {
+            return Some("a device");
+        }
+        if t.is_socket() {
+            return Some("a socket");
+        }
+    }
+    Some("a special file")
+}
+
+/// [`special_file`] as the error a writer gives.
+pub fn refuse_special(p: &std::path::Path) -> Result<(), MediaError> {
+    match special_file(p) {
+        None => Ok(()),
+        Some(kind) => Err(MediaError::Invalid(format!(
+            "{}: this output is {kind}, not a regular file; oris writes only regular files \
+             (and folders of frames)",
+            p.display()
+        ))),
+    }
+}
+
 /// A temp-file builder for outputs: tempfile creates files 0600, but a published output
 /// should read like any other file the user makes (0644).
 pub fn output_temp_builder<'a, 'b>() -> tempfile::Builder<'a, 'b> {

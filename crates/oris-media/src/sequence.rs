@@ -1,6 +1,12 @@
 //! The fallback when no ffmpeg is available: numbered PNG frames plus a WAV in one
 //! directory. The caller decides to use it (and tells the user why); this module only
 //! writes, all or nothing.
+//!
+//! Frames are written into a hidden staging directory beside the target and appear there
+//! only at [`FrameSequence::finish`]: by one rename when the target does not exist or is
+//! empty, else file by file under a lock file that a second run writing into the same
+//! directory finds. An interrupted or failed run leaves nothing in the target, and two runs
+//! never mix their frames.
 
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -12,6 +18,9 @@ use crate::{write_wav_atomic, Audio, MediaError};
 
 /// File name of the audio written by [`FrameSequence::finish`].
 const AUDIO_NAME: &str = "audio.wav";
+
+/// Held in a target directory while a finishing run moves its frames in.
+const LOCK_NAME: &str = ".oris-frames.lock";
 
 /// What [`FrameSequence::finish`] wrote.
 #[derive(Debug, Clone, PartialEq)]
@@ -28,58 +37,93 @@ pub struct SequenceStats {
 
 /// Writes `frame_00001.png`, `frame_00002.png`, ... into a directory.
 ///
-/// If a write fails, or the sequence is dropped without [`finish`](Self::finish), every
-/// file it wrote is removed again (and the directory, if it created it and it is empty).
+/// If a write fails, or the sequence is dropped without [`finish`](Self::finish), its
+/// staging directory goes and the target is as it was.
 #[derive(Debug)]
 pub struct FrameSequence {
     dir: PathBuf,
-    created_dir: bool,
+    staging: Option<tempfile::TempDir>,
     width: u32,
     height: u32,
-    written: Vec<PathBuf>,
-    finished: bool,
+    frames: u64,
+}
+
+/// A directory that already holds frame PNGs (their name).
+fn frames_in(dir: &Path) -> Result<Option<String>, MediaError> {
+    if !dir.exists() {
+        return Ok(None);
+    }
+    let entries = std::fs::read_dir(dir).map_err(|e| MediaError::io(dir, "list directory", e))?;
+    Ok(entries
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .find(|n| n.starts_with("frame_") && n.ends_with(".png")))
+}
+
+fn stale(dir: &Path, name: &str) -> MediaError {
+    MediaError::Invalid(format!(
+        "{} already holds frame PNGs ({name}); choose an empty directory",
+        dir.display()
+    ))
 }
 
 impl FrameSequence {
-    /// Creates the directory if needed; refuses one that already holds frame PNGs, whose
-    /// stale frames would mix with the new ones.
+    /// Stages frames for `dir` (made at [`finish`](Self::finish) if needed); refuses a
+    /// path that is not a directory and one that already holds frame PNGs, whose stale
+    /// frames would mix with the new ones.
     pub fn create(dir: &Path, width: u32, height: u32) -> Result<Self, MediaError> {
         if width == 0 || height == 0 {
             return Err(MediaError::Invalid(format!(
                 "frame size {width}x{height} is empty"
             )));
         }
-        let created_dir = !dir.exists();
-        std::fs::create_dir_all(dir).map_err(|e| MediaError::io(dir, "create directory", e))?;
-        let entries =
-            std::fs::read_dir(dir).map_err(|e| MediaError::io(dir, "list directory", e))?;
-        for entry in entries.flatten() {
-            let name = entry.file_name().to_string_lossy().into_owned();
-            if name.starts_with("frame_") && name.ends_with(".png") {
-                return Err(MediaError::Invalid(format!(
-                    "{} already holds frame PNGs ({name}); choose an empty directory",
-                    dir.display()
-                )));
-            }
+        if dir.exists() && !dir.is_dir() {
+            return Err(MediaError::Invalid(format!(
+                "{} is not a directory; PNG frames need one",
+                dir.display()
+            )));
         }
+        if let Some(name) = frames_in(dir)? {
+            return Err(stale(dir, &name));
+        }
+        let parent = match dir.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        std::fs::create_dir_all(parent)
+            .map_err(|e| MediaError::io(parent, "create directory", e))?;
+        let leaf = dir
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "frames".into());
+        let staging = tempfile::Builder::new()
+            .prefix(&format!(".{leaf}.oris-"))
+            .tempdir_in(parent)
+            .map_err(|e| MediaError::io(parent, "create staging directory", e))?;
         Ok(FrameSequence {
             dir: dir.to_path_buf(),
-            created_dir,
+            staging: Some(staging),
             width,
             height,
-            written: Vec::new(),
-            finished: false,
+            frames: 0,
         })
     }
 
     /// Frames written so far.
     pub fn frames(&self) -> u64 {
-        self.written.len() as u64
+        self.frames
     }
 
-    /// The directory being written.
+    /// The directory the frames are for.
     pub fn dir(&self) -> &Path {
         &self.dir
+    }
+
+    fn staged(&self) -> &Path {
+        self.staging
+            .as_ref()
+            .expect("staging until finished")
+            .path()
     }
 
     /// Writes the next frame (`width * height * 3` bytes of rgb24) as a PNG.
@@ -95,33 +139,33 @@ impl FrameSequence {
                 height: self.height,
             });
         }
-        let path = self.dir.join(format!("frame_{index:05}.png"));
-        match write_png(&self.dir, &path, rgb, self.width, self.height) {
-            Ok(()) => {
-                self.written.push(path);
-                Ok(())
-            }
-            Err(e) => {
-                self.cleanup();
-                Err(e)
-            }
-        }
+        let name = format!("frame_{index:05}.png");
+        let path = self.staged().join(&name);
+        write_png(self.staged(), &path, rgb, self.width, self.height).map_err(|e| match e {
+            // named as the frame the user asked for, not its hidden staging copy
+            MediaError::Io { action, source, .. } => MediaError::Io {
+                path: self.dir.join(&name),
+                action,
+                source,
+            },
+            other => other,
+        })?;
+        self.frames += 1;
+        Ok(())
     }
 
-    /// Writes the audio (if any) as `audio.wav` beside the frames and keeps everything.
+    /// Writes the audio (if any) as `audio.wav` beside the frames and puts everything in
+    /// the target directory.
     pub fn finish(mut self, audio: Option<&Audio>) -> Result<SequenceStats, MediaError> {
         let audio_path = match audio {
             Some(a) => {
-                let p = self.dir.join(AUDIO_NAME);
-                if let Err(e) = write_wav_atomic(a, &p) {
-                    self.cleanup();
-                    return Err(e);
-                }
-                Some(p)
+                write_wav_atomic(a, &self.staged().join(AUDIO_NAME))?;
+                Some(self.dir.join(AUDIO_NAME))
             }
             None => None,
         };
-        self.finished = true;
+        let staging = self.staging.take().expect("staging until finished");
+        commit(staging, &self.dir)?;
         Ok(SequenceStats {
             dir: self.dir.clone(),
             frames: self.frames(),
@@ -129,24 +173,59 @@ impl FrameSequence {
             audio: audio_path,
         })
     }
-
-    fn cleanup(&mut self) {
-        for p in self.written.drain(..) {
-            let _ = std::fs::remove_file(p);
-        }
-        if self.created_dir {
-            let _ = std::fs::remove_dir(&self.dir); // only succeeds when empty
-        }
-        self.finished = true;
-    }
 }
 
-impl Drop for FrameSequence {
-    fn drop(&mut self) {
-        if !self.finished {
-            self.cleanup();
-        }
+/// Put the staged files in `dir`: one rename when it is absent or empty, else file by file
+/// under the lock, after checking again that no other run put frames there.
+fn commit(staging: tempfile::TempDir, dir: &Path) -> Result<(), MediaError> {
+    if std::fs::rename(staging.path(), dir).is_ok() {
+        let _ = staging.keep(); // moved: nothing left to remove
+        return Ok(());
     }
+    if !dir.is_dir() {
+        return Err(MediaError::Invalid(format!(
+            "{} is not a directory; PNG frames need one",
+            dir.display()
+        )));
+    }
+    let lock = dir.join(LOCK_NAME);
+    let held = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&lock);
+    if let Err(e) = held {
+        return Err(if e.kind() == std::io::ErrorKind::AlreadyExists {
+            MediaError::Invalid(format!(
+                "another run is writing frames into {} ({} is there); wait for it or choose \
+                 another directory",
+                dir.display(),
+                lock.display()
+            ))
+        } else {
+            MediaError::io(&lock, "create lock file", e)
+        });
+    }
+    let result = (|| {
+        if let Some(name) = frames_in(dir)? {
+            return Err(stale(dir, &name));
+        }
+        let entries = std::fs::read_dir(staging.path())
+            .map_err(|e| MediaError::io(staging.path(), "list directory", e))?;
+        let mut moved = Vec::new();
+        for entry in entries.flatten() {
+            let to = dir.join(entry.file_name());
+            if let Err(e) = std::fs::rename(entry.path(), &to) {
+                for m in &moved {
+                    let _ = std::fs::remove_file(m);
+                }
+                return Err(MediaError::io(&to, "move frame into place", e));
+            }
+            moved.push(to);
+        }
+        Ok(())
+    })();
+    let _ = std::fs::remove_file(&lock);
+    result
 }
 
 fn write_png(
@@ -234,11 +313,13 @@ mod tests {
 
         let mut seq = FrameSequence::create(&dir, 4, 2).unwrap();
         seq.push_frame(&frame(4, 2, 0)).unwrap();
-        std::fs::remove_dir_all(&dir).unwrap(); // the next write fails midway
-        std::fs::write(&dir, b"now a file").unwrap();
+        assert!(!dir.exists(), "nothing in the target before finish");
+        let staged = seq.staged().to_path_buf();
+        std::fs::remove_dir_all(&staged).unwrap(); // the next write fails midway
         let err = seq.push_frame(&frame(4, 2, 1)).unwrap_err();
-        assert!(err.to_string().contains("seq"), "{err}");
-        std::fs::remove_file(&dir).unwrap();
+        assert!(err.to_string().contains("seq/frame_00002.png"), "{err}");
+        drop(seq);
+        assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 0);
 
         let mut seq = FrameSequence::create(&dir, 4, 2).unwrap();
         seq.push_frame(&frame(4, 2, 0)).unwrap();
@@ -249,6 +330,64 @@ mod tests {
         };
         assert!(seq.finish(Some(&bad_audio)).is_err());
         assert!(!dir.exists(), "failed finish must remove the frames");
+        assert_eq!(
+            std::fs::read_dir(root.path()).unwrap().count(),
+            0,
+            "nor staging"
+        );
+    }
+
+    #[test]
+    fn two_runs_into_one_directory_never_mix_their_frames() {
+        let root = tempfile::tempdir().unwrap();
+        let dir = root.path().join("seq");
+        let mut a = FrameSequence::create(&dir, 4, 2).unwrap();
+        let mut b = FrameSequence::create(&dir, 4, 2).unwrap();
+        for v in 0..3 {
+            a.push_frame(&frame(4, 2, v)).unwrap();
+        }
+        for v in 10..12 {
+            b.push_frame(&frame(4, 2, v)).unwrap();
+        }
+        assert!(!dir.exists());
+        b.finish(None).unwrap();
+        let err = a.finish(None).unwrap_err().to_string();
+        assert!(err.contains("already holds frame PNGs"), "{err}");
+        let names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        assert_eq!(names.len(), 2, "{names:?}");
+        let img = image::open(dir.join("frame_00001.png")).unwrap().to_rgb8();
+        assert_eq!(
+            img.as_raw(),
+            &frame(4, 2, 10),
+            "the frames of the run that finished"
+        );
+        // the loser's staging is gone; an existing non-empty directory takes frames under
+        // the lock, and the lock of a run still moving its frames in is respected
+        assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 1);
+        let other = root.path().join("other");
+        std::fs::create_dir(&other).unwrap();
+        std::fs::write(other.join("notes.txt"), b"mine").unwrap();
+        std::fs::write(other.join(LOCK_NAME), b"").unwrap();
+        let mut c = FrameSequence::create(&other, 4, 2).unwrap();
+        c.push_frame(&frame(4, 2, 0)).unwrap();
+        assert!(c
+            .finish(None)
+            .unwrap_err()
+            .to_string()
+            .contains("another run"));
+        std::fs::remove_file(other.join(LOCK_NAME)).unwrap();
+        let mut c = FrameSequence::create(&other, 4, 2).unwrap();
+        c.push_frame(&frame(4, 2, 0)).unwrap();
+        c.finish(None).unwrap();
+        let mut names: Vec<String> = std::fs::read_dir(&other)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["frame_00001.png", "notes.txt"]);
     }
 
     #[test]

@@ -228,6 +228,7 @@ pub struct VideoEncoder {
 impl VideoEncoder {
     /// Checks the spec, finds ffmpeg and starts it writing to a temp file beside `output`.
     pub fn start(spec: VideoSpec, output: &Path) -> Result<Self, MediaError> {
+        crate::refuse_special(output)?;
         spec.validate()?;
         let ffmpeg = locate(FFMPEG_ENV, "ffmpeg", None)
             .map_err(|env_value| MediaError::FfmpegMissing { env_value })?;

@@ -11,6 +11,7 @@ use crate::{Audio, MediaError};
 /// Samples are clamped to `-1..=1` and rounded to the nearest of 32767 steps per unit, so
 /// the round-trip error of an in-range sample is at most `0.5 / 32767`.
 pub fn write_wav_atomic(audio: &Audio, path: &Path) -> Result<(), MediaError> {
+    crate::refuse_special(path)?;
     if audio.channels == 0 || audio.sample_rate == 0 {
         return Err(MediaError::Invalid(format!(
             "{}: cannot write WAV with {} Hz and {} channels",

@@ -61,6 +61,7 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 /// Write bytes to `path` through a temporary file in the same folder, then rename: a reader
 /// sees the old file or the whole new one, never a part.
 pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
+    refuse_special(path)?;
     let fail = |source| Error::Write {
         path: path.to_path_buf(),
         source,
@@ -79,5 +80,12 @@ pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
 
 /// Write a PNG atomically, naming the path on failure.
 pub fn write_png(img: &image::RgbImage, path: &std::path::Path) -> Result<()> {
+    refuse_special(path)?;
     Ok(oris_render::write_png_atomic(img, path)?)
+}
+
+/// Refuse to write over a FIFO, a device or a socket ([`oris_media::special_file`]): the
+/// user's input, exit 2.
+pub(crate) fn refuse_special(path: &std::path::Path) -> Result<()> {
+    oris_media::refuse_special(path).map_err(|e| Error::input(e.to_string()))
 }

@@ -1,6 +1,6 @@
 //! Outputs against inputs: the same file under any spelling, whether it exists yet or not.
-//! A front end refuses an output that would overwrite one of its inputs, or two outputs that
-//! are one file, before any work.
+//! A front end refuses an output that would overwrite one of its inputs, two outputs that
+//! are one file, or an output path that holds a FIFO or a device, before any work.
 
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
@@ -18,7 +18,8 @@ fn identity(p: &Path) -> Option<PathBuf> {
     Some(dir.canonicalize().ok()?.join(p.file_name()?))
 }
 
-/// Refuse an output that would overwrite an input, or two outputs that are one file.
+/// Refuse an output that would overwrite an input, two outputs that are one file, or an
+/// output that exists and is not a regular file or a folder (a FIFO or a device).
 pub fn check_outputs(inputs: &[&Path], outputs: &[&Path]) -> Result<()> {
     let ins: Vec<(PathBuf, &Path)> = inputs
         .iter()
@@ -26,6 +27,7 @@ pub fn check_outputs(inputs: &[&Path], outputs: &[&Path]) -> Result<()> {
         .collect();
     let mut seen: Vec<(PathBuf, &Path)> = Vec::new();
     for out in outputs {
+        crate::error::refuse_special(out)?;
         let Some(id) = identity(out) else { continue };
         if let Some((_, i)) = ins.iter().find(|(c, _)| *c == id) {
             return Err(Error::input(format!(
