@@ -489,6 +489,30 @@ fn gcd(a: u64, b: u64) -> u64 {
     }
 }
 
+/// x264 asks for transparent huge pages for its frame buffers (`madvise`). Where fresh huge
+/// pages are slow to come by (a virtual machine that hands free memory back to its host),
+/// their first touch cost ffmpeg 0.5-0.9 s of system time for an 11-second 720p video,
+/// against 0.15-0.2 s with ordinary pages, for 0.1 s more user time (docs/performance.md).
+/// So the encoder runs with huge pages off (`PR_SET_THP_DISABLE`, inherited across exec).
+#[cfg(target_os = "linux")]
+#[allow(unsafe_code)]
+fn no_huge_pages(cmd: &mut Command) {
+    use std::os::unix::process::CommandExt;
+    // SAFETY: the hook runs in the child between fork and exec, where only
+    // async-signal-safe calls are allowed; it makes one prctl system call (rustix calls the
+    // kernel directly: no allocation, no lock) and ignores its result, a hint that changes
+    // no output.
+    unsafe {
+        cmd.pre_exec(|| {
+            let _ = rustix::thread::disable_transparent_huge_pages(true);
+            Ok(())
+        });
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn no_huge_pages(_: &mut Command) {}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -545,27 +569,3 @@ mod tests {
         assert_eq!(movie_timescale(None, 30000), 30000);
     }
 }
-
-/// x264 asks for transparent huge pages for its frame buffers (`madvise`). Where fresh huge
-/// pages are slow to come by (a virtual machine that hands free memory back to its host),
-/// their first touch cost ffmpeg 0.5-0.9 s of system time for an 11-second 720p video,
-/// against 0.15-0.2 s with ordinary pages, for 0.1 s more user time (docs/performance.md).
-/// So the encoder runs with huge pages off (`PR_SET_THP_DISABLE`, inherited across exec).
-#[cfg(target_os = "linux")]
-#[allow(unsafe_code)]
-fn no_huge_pages(cmd: &mut Command) {
-    use std::os::unix::process::CommandExt;
-    // SAFETY: the hook runs in the child between fork and exec, where only
-    // async-signal-safe calls are allowed; it makes one prctl system call (rustix calls the
-    // kernel directly: no allocation, no lock) and ignores its result, a hint that changes
-    // no output.
-    unsafe {
-        cmd.pre_exec(|| {
-            let _ = rustix::thread::disable_transparent_huge_pages(true);
-            Ok(())
-        });
-    }
-}
-
-#[cfg(not(target_os = "linux"))]
-fn no_huge_pages(_: &mut Command) {}
