@@ -37,14 +37,20 @@ pub fn load(face: &FaceArgs, library: &LibraryArgs) -> Result<Character> {
     if face.description.is_some() && face.face.is_none() {
         return Err(crate::input_error("--description needs --face"));
     }
-    Ok(Character::load(&CharacterFiles {
+    let character = Character::load(&CharacterFiles {
         face: face.face.clone(),
         description: face.description.clone(),
         rig: face.rig.clone(),
         facs: library.facs_file.clone(),
         emotions: library.emotions_file.clone(),
         visemes: library.visemes_file.clone(),
-    })?)
+    })?;
+    if let Some(obj) = &face.face {
+        for w in &character.face.warnings {
+            eprintln!("oris: warning: {}: {w}", obj.display());
+        }
+    }
+    Ok(character)
 }
 
 /// Parse `WIDTHxHEIGHT`.

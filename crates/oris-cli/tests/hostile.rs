@@ -316,6 +316,33 @@ fn a_face_description_that_does_not_follow_the_mesh_is_refused_with_the_contour(
             "not joined by a mesh edge",
         ],
     );
+    // a head's own teeth kept as a separate piece (a tetrahedron behind the lips): the face
+    // prepares, and the piece is named, with what to change
+    let mut obj = std::fs::read_to_string(&mesh).unwrap();
+    let n = obj.lines().filter(|l| l.starts_with("v ")).count();
+    obj.push_str("v 0.0 -3.0 2.0\nv 1.0 -3.0 2.0\nv 0.0 -2.0 2.0\nv 0.0 -3.0 3.0\n");
+    for f in [[1, 2, 3], [1, 2, 4], [1, 3, 4], [2, 3, 4]] {
+        obj.push_str(&format!("f {} {} {}\n", n + f[0], n + f[1], n + f[2]));
+    }
+    let with_teeth = tmp("with_teeth.obj");
+    std::fs::write(&with_teeth, obj).unwrap();
+    let desc = repo("crates/oris-face/assets/mediapipe/face.toml");
+    let o = run(&[
+        "muscles",
+        "--face",
+        with_teeth.to_str().unwrap(),
+        "--description",
+        desc.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    let want = format!(
+        "oris: warning: {}: 1 piece of the mesh is not joined to the face (the piece holding \
+         the chin): 4 vertices (ids {n}..{})",
+        with_teeth.display(),
+        n + 3
+    );
+    assert!(err(&o).contains(&want), "{}", err(&o));
+    assert!(err(&o).contains("Remove them from the mesh"), "{}", err(&o));
 }
 
 #[test]

@@ -32,6 +32,12 @@ pub struct Jaw {
     pub lateral_weight: f32,
     /// Distance from the midline at which `lateral_weight` is reached (face units).
     pub lateral_falloff: f32,
+    /// Height of the chin's lowest point (the `chin` landmark).
+    pub chin_y: f32,
+    /// The mandible's reach: skin turns with it fully down to the chin and back to this far
+    /// behind the joint axis, and not at all one more reach below the chin or behind
+    /// (a full head's throat, neck and nape stay; face units).
+    pub reach: f32,
 }
 
 impl Jaw {
@@ -59,7 +65,7 @@ impl Jaw {
             } else {
                 smoothstep(h, -h, s)
             };
-            side * lateral(p[i].x)
+            side * lateral(p[i].x) * self.confined(p[i])
         };
         let mut w: Vec<f32> = (0..p.len())
             .map(|i| match face.parts[i] {
@@ -75,6 +81,17 @@ impl Jaw {
             };
         }
         w
+    }
+
+    /// 1 on the mandible's skin, falling smoothly to 0 over [`Jaw::reach`] below the chin
+    /// and over the second reach behind the joint axis.
+    pub fn confined(&self, p: Vec3) -> f32 {
+        if self.reach <= 0.0 {
+            return 1.0;
+        }
+        let back = self.pivot.z - self.reach;
+        smoothstep(self.chin_y - self.reach, self.chin_y, p.y)
+            * smoothstep(back - self.reach, back, p.z)
     }
 
     /// Displacement of rest vertex `p` with weight `w` at jaw angle `theta` (radians).

@@ -460,3 +460,78 @@ fn bad_rigs_and_poses_are_named() {
     assert_eq!(e, "jaw = 1.5: out of range, allowed 0 to 1");
     assert!(p.set(rig, "upper_lid_left", -1.0).is_ok());
 }
+
+#[test]
+fn the_jaw_turns_the_chin_but_not_a_full_heads_neck() {
+    use oris_face::description::{FaceDescription, CANONICAL_DESCRIPTION, CANONICAL_OBJ};
+    use oris_mesh::TriMesh;
+    let mut mesh = TriMesh::from_obj(CANONICAL_OBJ, "canonical").unwrap();
+    let n0 = mesh.positions.len();
+    let chin = mesh.positions[152];
+    // a neck: a 7 x 12 sheet hanging below the chin, 1 to 12 units down, set back
+    let (cols, rows) = (7u32, 12u32);
+    for r in 0..rows {
+        for c in 0..cols {
+            let x = (c as f32 - 3.0) * 1.2;
+            mesh.positions
+                .push(Vec3::new(x, chin.y - 1.0 - r as f32, chin.z - 3.0));
+        }
+    }
+    for r in 0..rows - 1 {
+        for c in 0..cols - 1 {
+            let v = |r: u32, c: u32| n0 as u32 + r * cols + c;
+            mesh.triangles.push([v(r, c), v(r + 1, c), v(r, c + 1)]);
+            mesh.triangles
+                .push([v(r, c + 1), v(r + 1, c), v(r + 1, c + 1)]);
+            mesh.materials.extend([Material::Skin; 2]);
+        }
+    }
+    let desc =
+        FaceDescription::parse(CANONICAL_DESCRIPTION, "face.toml", mesh.positions.len()).unwrap();
+    let face = Face::prepare(mesh, &desc).unwrap();
+    let rig = Rig::default_for(&face);
+    let w = rig.jaw.weights(&face);
+    let (canonical, crig, _) = setup();
+    let w0 = crig.jaw.weights(canonical);
+    // the face's own skin turns as on the face mask
+    for v in [152usize, 17, 14, 175, 199] {
+        assert!(
+            (w[v] - w0[v]).abs() < 1e-6,
+            "vertex {v}: {} vs {}",
+            w[v],
+            w0[v]
+        );
+    }
+    assert!(w[152] > 0.8, "the chin turns with the jaw: {}", w[152]);
+    // the neck: fading within one reach (2.5 reference cm) below the chin, then still
+    let reach = rig.jaw.reach;
+    for r in 0..rows {
+        let v = n0 + (r * cols + 3) as usize;
+        let below = chin.y - face.mesh.positions[v].y;
+        if below >= reach {
+            assert_eq!(
+                w[v], 0.0,
+                "neck vertex {below:.1} below the chin turns by {}",
+                w[v]
+            );
+        }
+    }
+    let first = w[n0 + 3];
+    assert!(
+        first > 0.0 && first < w[152],
+        "the throat just below the chin follows partly"
+    );
+    // the neck here is a piece of its own: named, with its vertices and where it lies
+    assert!(canonical.warnings.is_empty(), "{:?}", canonical.warnings);
+    assert_eq!(face.warnings.len(), 1, "{:?}", face.warnings);
+    let warning = &face.warnings[0];
+    let ids = format!("84 vertices (ids {n0}..{})", n0 + 83);
+    assert!(
+        warning.contains("1 piece of the mesh is not joined to the face"),
+        "{warning}"
+    );
+    assert!(
+        warning.contains(&ids) && warning.contains("nearest chin"),
+        "{warning}"
+    );
+}

@@ -13,6 +13,7 @@ pub mod brows;
 pub mod eyes;
 pub mod mouth;
 pub mod openings;
+mod pieces;
 pub mod shapes;
 
 use crate::description::{opening_pairs, FaceDescription, REFERENCE_HEIGHT};
@@ -100,6 +101,9 @@ pub struct Face {
     pub scale: f32,
     /// Rest bounds of the skin.
     pub skin_bounds: (Vec3, Vec3),
+    /// What the preparation found doubtful in the mesh, each with what to change (pieces
+    /// not joined to the face, which stay still); empty for the canonical face.
+    pub warnings: Vec<String>,
 }
 
 /// Why a mesh and its description could not be prepared.
@@ -164,6 +168,7 @@ impl Face {
     pub fn prepare(mut mesh: TriMesh, d: &FaceDescription) -> Result<Face, FaceError> {
         let (height, scale) = face_size(&mesh, d)?;
         check_contours(&mesh, d)?;
+        let warnings = pieces::detached_pieces(&mesh, d);
         cut_openings(&mut mesh, d);
         mark_lips(&mut mesh, d);
         let lips = mesh
@@ -211,6 +216,7 @@ impl Face {
             height,
             scale,
             skin_bounds,
+            warnings,
         })
     }
 }

@@ -364,6 +364,9 @@ impl Binder<'_> {
     fn check_jaw(&self, j: &JawSpec) -> Result<(), RigError> {
         self.positive(&j.name, "max_angle_deg", j.max_angle_deg)?;
         self.positive(&j.name, "clamp", j.clamp)?;
+        if !(0.0..=20.0).contains(&j.reach) {
+            return Err(self.invalid(&j.name, "need reach in 0..20 (reference cm)".into()));
+        }
         if j.clamp > 1.0 || j.max_angle_deg > 45.0 || !(0.0..=1.0).contains(&j.lateral_weight) {
             return Err(self.invalid(
                 &j.name,
@@ -384,6 +387,12 @@ impl Binder<'_> {
             cheek_band: j.cheek_band * scale,
             lateral_weight: j.lateral_weight,
             lateral_falloff: j.lateral_falloff * scale,
+            chin_y: self
+                .face
+                .landmark_position("chin")
+                .ok_or_else(|| self.invalid(&j.name, "the face names no 'chin' landmark".into()))?
+                .y,
+            reach: j.reach * scale,
         };
         self.push(Control {
             name: j.name.clone(),

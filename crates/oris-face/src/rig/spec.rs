@@ -117,6 +117,10 @@ pub struct JawSpec {
     pub lateral_weight: f32,
     /// Distance from the midline at which `lateral_weight` is reached, reference cm.
     pub lateral_falloff: f32,
+    /// How far below the chin and behind the joint axis the jaw's pull fades to nothing,
+    /// reference cm (2.5 by default; 0 turns all skin below the lips, as on a face mask).
+    #[serde(default = "jaw_reach")]
+    pub reach: f32,
     /// What the jaw does, in words.
     pub does: String,
 }
@@ -188,6 +192,10 @@ pub struct RigSpec {
     /// The tongue controls (none when absent).
     #[serde(default)]
     pub tongue: Vec<TongueSpec>,
+}
+
+fn jaw_reach() -> f32 {
+    2.5
 }
 
 fn one() -> f32 {

@@ -1,0 +1,98 @@
+//! Pieces of a user's mesh that are not joined to the face.
+//!
+//! Contract: given the raw mesh and its description, name every connected piece other
+//! than the face's own (the one holding the `chin` landmark), for a warning. It changes
+//! nothing.
+
+use crate::description::FaceDescription;
+use crate::mesh::TriMesh;
+use glam::Vec3;
+use std::collections::BTreeMap;
+
+/// Pieces of the mesh not joined by edges to the face (the piece holding the `chin`
+/// landmark): a head's own teeth, eyeballs, hair or body kept as separate meshes. The
+/// muscles, jaw and lids move the face's skin (and the teeth, tongue and eyeballs the
+/// preparation builds), so such pieces would stay still; each is named with its vertices
+/// and the landmark it lies nearest, for the user to remove or join.
+pub(super) fn detached_pieces(mesh: &TriMesh, d: &FaceDescription) -> Vec<String> {
+    let n = mesh.positions.len();
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    fn root(parent: &mut [u32], mut v: u32) -> u32 {
+        while parent[v as usize] != v {
+            let up = parent[parent[v as usize] as usize];
+            parent[v as usize] = up;
+            v = up;
+        }
+        v
+    }
+    for t in &mesh.triangles {
+        let a = root(&mut parent, t[0]);
+        for &v in &t[1..] {
+            let b = root(&mut parent, v);
+            if a != b {
+                parent[b as usize] = a;
+            }
+        }
+    }
+    let Some(chin) = d.landmark("chin") else {
+        return vec![];
+    };
+    let face = root(&mut parent, chin);
+    let mut used = vec![false; n];
+    for t in &mesh.triangles {
+        for &v in t {
+            used[v as usize] = true;
+        }
+    }
+    // pieces by root: (vertex count, lowest and highest vertex, sum of positions)
+    let mut pieces: BTreeMap<u32, (usize, usize, usize, Vec3)> = BTreeMap::new();
+    for v in 0..n {
+        if !used[v] {
+            continue; // a vertex of no triangle is never drawn
+        }
+        let r = root(&mut parent, v as u32);
+        if r == face {
+            continue;
+        }
+        let e = pieces.entry(r).or_insert((0, v, v, Vec3::ZERO));
+        e.0 += 1;
+        e.2 = v;
+        e.3 += mesh.positions[v];
+    }
+    if pieces.is_empty() {
+        return vec![];
+    }
+    let nearest = |c: Vec3| {
+        d.landmarks
+            .iter()
+            .min_by(|a, b| {
+                let da = mesh.positions[*a.1 as usize].distance_squared(c);
+                let db = mesh.positions[*b.1 as usize].distance_squared(c);
+                da.total_cmp(&db)
+            })
+            .map_or("?", |(name, _)| name.as_str())
+    };
+    let mut list: Vec<(usize, usize, usize, Vec3)> = pieces.into_values().collect();
+    list.sort_by_key(|p| std::cmp::Reverse(p.0));
+    let named: Vec<String> = list
+        .iter()
+        .take(6)
+        .map(|&(count, lo, hi, sum)| {
+            format!(
+                "{count} vertices (ids {lo}..{hi}) nearest {}",
+                nearest(sum / count as f32)
+            )
+        })
+        .collect();
+    vec![format!(
+        "{} piece{} of the mesh {} not joined to the face (the piece holding the chin): {}{}. \
+         They will stay still: the muscles, jaw and eyelids move the face's skin and the teeth, \
+         tongue and eyeballs oris builds for it. Remove them from the mesh (a head's own teeth \
+         and eyeballs are replaced by oris's), or join them to the face by shared vertices",
+        list.len(),
+        if list.len() == 1 { "" } else { "s" },
+        if list.len() == 1 { "is" } else { "are" },
+        named.join("; "),
+        if list.len() > 6 { "; ..." } else { "" }
+    )]
+}
