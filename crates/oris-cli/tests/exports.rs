@@ -297,3 +297,70 @@ fn pose_writes_the_posed_mesh_and_sheet_shows_a_basis() {
     let img = image::open(dir.path().join("oc.png")).unwrap();
     assert!(img.width() >= 5 * 64);
 }
+
+#[test]
+fn every_output_is_the_same_bytes_on_one_thread_and_on_three() {
+    let tg = data("bobby_phones.TextGrid");
+    let wav = data("bobby.wav");
+    let have_ffmpeg = Command::new("ffmpeg")
+        .arg("-version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    let video = if have_ffmpeg { "v.mp4" } else { "frames" };
+    let mut made: Vec<Vec<(String, Vec<u8>)>> = Vec::new();
+    for threads in ["1", "3"] {
+        let dir = tempfile::tempdir().unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_oris"))
+            .args([
+                "animate",
+                "-t",
+                &tg,
+                "--audio",
+                &wav,
+                "--emotion",
+                "surprise:0.4",
+                "--curves",
+                "c.csv",
+                "--plot",
+                "p.svg",
+                "--gltf",
+                "g.glb",
+                "--arkit",
+                "a.csv",
+                "--oculus",
+                "o.json",
+                "--audio2face",
+                "f.json",
+                "--rhubarb",
+                "r.tsv",
+                "--size",
+                "160x120",
+                "-o",
+                video,
+                "-q",
+            ])
+            .env("ORIS_THREADS", threads)
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", err(&o));
+        let mut out = Vec::new();
+        for name in files(dir.path()) {
+            let p = dir.path().join(&name);
+            if p.is_dir() {
+                for f in files(&p) {
+                    out.push((format!("{name}/{f}"), std::fs::read(p.join(&f)).unwrap()));
+                }
+            } else {
+                out.push((name.clone(), std::fs::read(&p).unwrap()));
+            }
+        }
+        made.push(out);
+    }
+    let names: Vec<&String> = made[0].iter().map(|(n, _)| n).collect();
+    assert!(names.len() >= 9, "{names:?}");
+    assert_eq!(names, made[1].iter().map(|(n, _)| n).collect::<Vec<_>>());
+    for ((name, a), (_, b)) in made[0].iter().zip(&made[1]) {
+        assert!(a == b, "{name} differs between 1 and 3 threads");
+    }
+}

@@ -427,7 +427,7 @@ impl Basis {
     ) -> Vec<Fit> {
         let chunks: Vec<&[Pose]> = poses.chunks(CHUNK).collect();
         let threads = match threads {
-            0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            0 => oris_mesh::threads(),
             t => t,
         }
         .min(chunks.len().max(1));

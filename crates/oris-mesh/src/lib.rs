@@ -255,6 +255,20 @@ impl TriMesh {
     }
 }
 
+/// The environment variable that sets how many threads oris works on.
+pub const THREADS_ENV: &str = "ORIS_THREADS";
+
+/// How many threads to work on: `ORIS_THREADS` when it is a number from 1 to 256, else
+/// the machine's available parallelism. Every output is the same, byte for byte, on any
+/// number; the variable is for limiting a run's cores and for testing exactly that.
+pub fn threads() -> usize {
+    std::env::var(THREADS_ENV)
+        .ok()
+        .and_then(|v| v.trim().parse::<usize>().ok())
+        .filter(|n| (1..=256).contains(n))
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
 /// Axis-aligned bounds (min, max) of `points`; zero box when empty.
 pub fn bounds_of(points: &[Vec3]) -> (Vec3, Vec3) {
     if points.is_empty() {

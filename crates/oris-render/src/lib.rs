@@ -142,7 +142,7 @@ pub fn render_frames<P: AsRef<[Vec3]> + Sync>(
     camera: &Camera,
     opts: &RenderOptions,
 ) -> Vec<RgbImage> {
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = oris_mesh::threads();
     render_frames_on(mesh, frames, camera, opts, threads)
 }
 
@@ -200,7 +200,7 @@ fn pooled() -> Renderer {
 fn unpool(r: Renderer) {
     let mut pool = POOL.lock().unwrap_or_else(|e| e.into_inner());
     // Enough for the threads of one call on this machine; the rest are dropped.
-    if pool.len() < std::thread::available_parallelism().map_or(2, |n| n.get()) {
+    if pool.len() < oris_mesh::threads().max(2) {
         pool.push(r);
     }
 }

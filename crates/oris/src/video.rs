@@ -230,9 +230,7 @@ fn write(
     // Frames are rendered by one worker per core (frame i by worker i % n) while this thread
     // hands them to the encoder in order; each frame depends only on its pose, so the output
     // is the same whatever the scheduling.
-    let workers = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .clamp(1, 8);
+    let workers = oris_mesh::threads().clamp(1, 8);
     let frames = anim.poses.len();
     let mut result: Result<()> = Ok(());
     std::thread::scope(|scope| {
