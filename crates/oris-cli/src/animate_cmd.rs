@@ -265,19 +265,19 @@ pub fn run(
     default_output: &str,
     speech: impl FnOnce() -> oris::Result<(Speech, Vec<EmotionTrack>)>,
 ) -> Result<()> {
-    run_bound(c, default_output, speech, |made, _| Ok(made), |_| Ok(()))
+    run_bound(c, default_output, speech, |made, _| Ok(made), |_, _| Ok(()))
 }
 
 /// [`run`] for speech that needs the character to be finished (e.g. marks that name its
 /// emotions): `speak` runs while the character loads on another thread, then `bind` gets
-/// what it made with the character; `last` writes the speech's own outputs (its audio, its
-/// phones) after every other output has been written.
+/// what it made with the character; `last` stages the speech's own outputs (its audio, its
+/// phones) with the others.
 pub fn run_bound<P>(
     c: CommonArgs,
     default_output: &str,
     speak: impl FnOnce() -> oris::Result<P>,
     bind: impl FnOnce(P, &oris::Character) -> oris::Result<(Speech, Vec<EmotionTrack>)>,
-    last: impl FnOnce(&Speech) -> oris::Result<()>,
+    last: impl FnOnce(&Speech, &mut oris::Staged) -> oris::Result<()>,
 ) -> Result<()> {
     let view = parse_view(&c.view)?;
     let mode: Mode = c.mode.parse().map_err(input_error)?;
@@ -368,7 +368,14 @@ pub fn run_bound<P>(
     if output.is_some() {
         settings.check()?;
     }
-    // the video first: if it is interrupted or fails, no other output has been written
+    // every file output is staged (written under a temporary name) before the video, and
+    // all are renamed into place after it: if anything fails or the run is interrupted,
+    // no output has been written
+    let mut staged = oris::Staged::new();
+    for sink in &mut sinks {
+        sink.stage(&character, &performance, &mut staged)?;
+    }
+    last(&speech, &mut staged)?;
     if let Some(out) = &output {
         let audio = speech.audio.as_ref().map(|(a, p)| (a, p.as_path()));
         let frames = performance.frames();
@@ -410,10 +417,10 @@ pub fn run_bound<P>(
             );
         }
     }
-    for sink in &mut sinks {
-        sink.write(&character, &performance)?;
+    if crate::INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
+        return Err(oris::Error::Interrupted.into()); // the staged files go with `staged`
     }
-    last(&speech)?;
+    staged.commit()?;
     if !c.quiet {
         for b in &bases {
             let w = b.weights(&character, &performance);

@@ -66,7 +66,7 @@ pub fn run_say(a: SayArgs) -> Result<()> {
     let inputs: Vec<&std::path::Path> = a.text_file.iter().map(|p| p.as_path()).collect();
     a.common.check_outputs(&inputs, &more)?;
     // the speech goes to a temporary WAV (the video's audio); --audio-out and --phones are
-    // written last, once every other output has been
+    // staged with the other outputs and renamed into place with them
     let scratch = tempfile::Builder::new()
         .prefix(".oris-say-")
         .suffix(".wav")
@@ -104,12 +104,12 @@ pub fn run_say(a: SayArgs) -> Result<()> {
     let bind = |spoken: Spoken, character: &oris::Character| {
         spoken.into_speech(&character.expressions, &wav)
     };
-    let last = |speech: &oris::Speech| {
+    let last = |speech: &oris::Speech, staged: &mut oris::Staged| {
         if let (Some(p), Some((audio, _))) = (&audio_out, &speech.audio) {
-            oris::media::write_wav_atomic(audio, p)?;
+            staged.wav(audio, p)?;
         }
         if let Some(p) = &phones_out {
-            oris::write_atomic(p, oris::textgrid_of(speech).as_bytes())?;
+            staged.bytes(p, oris::textgrid_of(speech).as_bytes())?;
         }
         Ok(())
     };

@@ -345,6 +345,120 @@ fn a_face_description_that_does_not_follow_the_mesh_is_refused_with_the_contour(
     assert!(err(&o).contains("Remove them from the mesh"), "{}", err(&o));
 }
 
+#[cfg(unix)]
+#[test]
+fn a_video_that_fails_midway_leaves_none_of_the_other_outputs() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    // an "ffmpeg" that takes a few frames and then fails
+    let fake = dir.path().join("ffmpeg");
+    std::fs::write(&fake, "#!/bin/sh\nhead -c 200000 > /dev/null\nexit 1\n").unwrap();
+    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("c.csv"), b"the user's old curves").unwrap();
+    let tg = repo("data/speech/bobby_phones.TextGrid");
+    let o = Command::new(env!("CARGO_BIN_EXE_oris"))
+        .args([
+            "animate",
+            "-t",
+            tg.to_str().unwrap(),
+            "--curves",
+            "c.csv",
+            "--plot",
+            "p.svg",
+            "--gltf",
+            "g.glb",
+            "--rhubarb",
+            "r.tsv",
+            "--size",
+            "160x120",
+            "-o",
+            "v.mp4",
+            "-q",
+        ])
+        .env("ORIS_FFMPEG", &fake)
+        .current_dir(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", err(&o));
+    assert!(err(&o).contains("ffmpeg"), "{}", err(&o));
+    let left: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left, ["c.csv"], "only what was there before");
+    assert_eq!(
+        std::fs::read(out.join("c.csv")).unwrap(),
+        b"the user's old curves"
+    );
+    // the same run with a working encoder: an output that cannot be written (its folder is
+    // missing) leaves neither the video nor the others; then all are written
+    if Command::new("ffmpeg")
+        .arg("-version")
+        .output()
+        .is_ok_and(|o| o.status.success())
+    {
+        let o = Command::new(env!("CARGO_BIN_EXE_oris"))
+            .args([
+                "animate",
+                "-t",
+                tg.to_str().unwrap(),
+                "--curves",
+                "c.csv",
+                "--plot",
+                "p.svg",
+                "--rhubarb",
+                "no/such/r.tsv",
+                "--size",
+                "160x120",
+                "-o",
+                "v.mp4",
+                "-q",
+            ])
+            .current_dir(&out)
+            .output()
+            .unwrap();
+        assert_ne!(o.status.code(), Some(0), "{}", err(&o));
+        assert!(err(&o).contains("no/such/r.tsv"), "{}", err(&o));
+        let left: Vec<String> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(left, ["c.csv"], "a failed output leaves no other behind");
+        let o = Command::new(env!("CARGO_BIN_EXE_oris"))
+            .args([
+                "animate",
+                "-t",
+                tg.to_str().unwrap(),
+                "--curves",
+                "c.csv",
+                "--plot",
+                "p.svg",
+                "--gltf",
+                "g.glb",
+                "--rhubarb",
+                "r.tsv",
+                "--size",
+                "160x120",
+                "-o",
+                "v.mp4",
+                "-q",
+            ])
+            .current_dir(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", err(&o));
+        for f in ["c.csv", "p.svg", "g.glb", "r.tsv", "v.mp4"] {
+            assert!(out.join(f).is_file(), "{f}");
+        }
+        assert_ne!(
+            std::fs::read(out.join("c.csv")).unwrap(),
+            b"the user's old curves"
+        );
+    }
+}
+
 #[test]
 fn an_encoder_that_stops_reading_is_stopped_after_the_timeout_and_nothing_is_left() {
     use std::os::unix::fs::PermissionsExt;

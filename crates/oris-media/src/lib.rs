@@ -36,7 +36,7 @@ pub use tools::{
     FFPROBE_ENV,
 };
 pub use video::{EncodeStats, PixelFormat, VideoEncoder, VideoSpec, DEFAULT_X264_PARAMS};
-pub use wav::write_wav_atomic;
+pub use wav::{stage_wav, write_wav_atomic};
 pub use yuv::Yuv420;
 
 /// What an existing path is when it is neither a regular file nor a folder (a FIFO, a

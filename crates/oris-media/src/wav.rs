@@ -11,6 +11,15 @@ use crate::{Audio, MediaError};
 /// Samples are clamped to `-1..=1` and rounded to the nearest of 32767 steps per unit, so
 /// the round-trip error of an in-range sample is at most `0.5 / 32767`.
 pub fn write_wav_atomic(audio: &Audio, path: &Path) -> Result<(), MediaError> {
+    stage_wav(audio, path)?
+        .persist(path)
+        .map_err(|e| MediaError::io(path, "rename temp file into place", e.error))?;
+    Ok(())
+}
+
+/// [`write_wav_atomic`] up to the rename: the whole WAV in a temporary file beside `path`,
+/// for the caller to rename into place (`persist`) with its other outputs, or to drop.
+pub fn stage_wav(audio: &Audio, path: &Path) -> Result<tempfile::TempPath, MediaError> {
     crate::refuse_special(path)?;
     if audio.channels == 0 || audio.sample_rate == 0 {
         return Err(MediaError::Invalid(format!(
@@ -64,9 +73,7 @@ pub fn write_wav_atomic(audio: &Audio, path: &Path) -> Result<(), MediaError> {
     }
     tmp.as_file().sync_all().map_err(io)?;
     crate::tools::make_readable(tmp.path());
-    tmp.persist(path)
-        .map_err(|e| MediaError::io(path, "rename temp file into place", e.error))?;
-    Ok(())
+    Ok(tmp.into_temp_path())
 }
 
 fn quantise(s: f32) -> i16 {

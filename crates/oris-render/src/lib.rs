@@ -34,7 +34,7 @@ pub mod sheet;
 
 pub use adaptive::Renderer;
 pub use camera::{Camera, ParseViewError, View};
-pub use png::{write_png_atomic, WritePngError};
+pub use png::{png_bytes, write_png_atomic, WritePngError};
 pub use shade::{Look, Palette};
 pub use sheet::contact_sheet;
 

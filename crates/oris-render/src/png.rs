@@ -83,6 +83,18 @@ pub fn write_png_atomic(img: &RgbImage, path: impl AsRef<Path>) -> Result<(), Wr
     }
 }
 
+/// The PNG file of `img`, in memory (what [`write_png_atomic`] writes).
+pub fn png_bytes(img: &RgbImage) -> Result<Vec<u8>, image::ImageError> {
+    let mut out = Vec::new();
+    PngEncoder::new(&mut out).write_image(
+        img.as_raw(),
+        img.width(),
+        img.height(),
+        ExtendedColorType::Rgb8,
+    )?;
+    Ok(out)
+}
+
 fn encode_into(file: File, img: &RgbImage) -> Result<(), image::ImageError> {
     let mut w = BufWriter::new(file);
     PngEncoder::new(&mut w).write_image(

@@ -78,6 +78,73 @@ pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
     Ok(())
 }
 
+/// Outputs written under temporary names beside their destinations, renamed into place
+/// together by [`Staged::commit`]: a run stages every file output, then writes its video,
+/// then commits, so an output that fails (or an interrupted video) leaves none of the others
+/// behind. Dropped without a commit, the temporary files are removed.
+#[derive(Debug, Default)]
+pub struct Staged {
+    files: Vec<(tempfile::TempPath, std::path::PathBuf)>,
+}
+
+impl Staged {
+    /// Nothing staged.
+    pub fn new() -> Staged {
+        Staged::default()
+    }
+
+    /// Stage `bytes` for `path`.
+    pub fn bytes(&mut self, path: &std::path::Path, bytes: &[u8]) -> Result<()> {
+        refuse_special(path)?;
+        let fail = |source| Error::Write {
+            path: path.to_path_buf(),
+            source,
+        };
+        let dir = path
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(std::path::Path::new("."));
+        let mut tmp = oris_media::output_temp_builder()
+            .tempfile_in(dir)
+            .map_err(fail)?;
+        std::io::Write::write_all(&mut tmp, bytes).map_err(fail)?;
+        tmp.as_file().sync_data().ok();
+        self.files.push((tmp.into_temp_path(), path.to_path_buf()));
+        Ok(())
+    }
+
+    /// Stage a PNG for `path`.
+    pub fn png(&mut self, img: &image::RgbImage, path: &std::path::Path) -> Result<()> {
+        let bytes = oris_render::png_bytes(img)
+            .map_err(|e| Error::input(format!("{}: {e}", path.display())))?;
+        self.bytes(path, &bytes)
+    }
+
+    /// Stage a 16-bit WAV of `audio` for `path`.
+    pub fn wav(&mut self, audio: &oris_media::Audio, path: &std::path::Path) -> Result<()> {
+        refuse_special(path)?;
+        let tmp = oris_media::stage_wav(audio, path)?;
+        self.files.push((tmp, path.to_path_buf()));
+        Ok(())
+    }
+
+    /// The destinations staged so far.
+    pub fn paths(&self) -> impl Iterator<Item = &std::path::Path> {
+        self.files.iter().map(|(_, p)| p.as_path())
+    }
+
+    /// Rename every staged file into place, in the order staged.
+    pub fn commit(self) -> Result<()> {
+        for (tmp, path) in self.files {
+            tmp.persist(&path).map_err(|e| Error::Write {
+                path: path.clone(),
+                source: e.error,
+            })?;
+        }
+        Ok(())
+    }
+}
+
 /// Write a PNG atomically, naming the path on failure.
 pub fn write_png(img: &image::RgbImage, path: &std::path::Path) -> Result<()> {
     refuse_special(path)?;

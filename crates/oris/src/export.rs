@@ -10,7 +10,7 @@
 use crate::blendshapes::{CharacterBasis, Weights};
 use crate::character::Character;
 use crate::cues::{mouth_cues, CueRules, Extended};
-use crate::error::{write_atomic, Error, Result};
+use crate::error::{write_atomic, Error, Result, Staged};
 use crate::performance::Performance;
 use crate::sink::Sink;
 use oris_export::curves::Frames;
@@ -183,7 +183,12 @@ impl Sink for Gltf<'_> {
         }
     }
 
-    fn write(&mut self, character: &Character, performance: &Performance) -> Result<()> {
+    fn stage(
+        &mut self,
+        character: &Character,
+        performance: &Performance,
+        staged: &mut Staged,
+    ) -> Result<()> {
         self.check()?;
         let w = self.fitted.weights(character, performance);
         let looks = looks();
@@ -203,10 +208,10 @@ impl Sink for Gltf<'_> {
             _ => scene.gltf().map(String::into_bytes),
         }
         .map_err(|e| Error::input(format!("{}: {e}", self.path.display())))?;
-        write_atomic(&self.path, &bytes)?;
+        staged.bytes(&self.path, &bytes)?;
         if let (Some((audio, source)), Some(beside)) = (self.audio, self.audio_path()) {
             if !same_file(source, &beside) {
-                oris_media::write_wav_atomic(audio, &beside)?;
+                staged.wav(audio, &beside)?;
                 self.written_audio = Some(beside);
             }
         }
@@ -334,7 +339,12 @@ impl Sink for WeightsFile {
         Ok(())
     }
 
-    fn write(&mut self, character: &Character, performance: &Performance) -> Result<()> {
+    fn stage(
+        &mut self,
+        character: &Character,
+        performance: &Performance,
+        staged: &mut Staged,
+    ) -> Result<()> {
         self.check()?;
         let w = self.fitted.weights(character, performance);
         let eyes = eye_angles(character, performance);
@@ -351,7 +361,7 @@ impl Sink for WeightsFile {
             WeightsFormat::Json => frames.weights_json(&w.basis, Some(w.residual)),
             WeightsFormat::Audio2Face => frames.audio2face_json(&self.track_path),
         };
-        write_atomic(&self.path, text.as_bytes())
+        staged.bytes(&self.path, text.as_bytes())
     }
 }
 
@@ -445,7 +455,12 @@ impl Sink for RhubarbCues {
         Ok(())
     }
 
-    fn write(&mut self, character: &Character, performance: &Performance) -> Result<()> {
+    fn stage(
+        &mut self,
+        character: &Character,
+        performance: &Performance,
+        staged: &mut Staged,
+    ) -> Result<()> {
         self.check()?;
         let cues = mouth_cues(character, performance, &self.rules, self.extended)?;
         let rest = self.extended.rest();
@@ -460,7 +475,7 @@ impl Sink for RhubarbCues {
                 oris_transcript::write_moho_dat(&cues, d, self.dat_fps, rest, self.preston_blair)
             }
         };
-        write_atomic(&self.path, text.as_bytes())
+        staged.bytes(&self.path, text.as_bytes())
     }
 }
 

@@ -84,7 +84,7 @@ pub mod warp;
 
 pub use blendshapes::{CharacterBasis, Weights};
 pub use character::{Character, CharacterFiles, Framing};
-pub use error::{write_atomic, write_png, Error, Result};
+pub use error::{write_atomic, write_png, Error, Result, Staged};
 pub use evaluate::Confusion;
 pub use export::{FittedBasis, Gltf, RhubarbCues, WeightsFile};
 pub use paths::check_outputs;

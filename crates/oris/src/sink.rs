@@ -10,7 +10,7 @@
 
 use crate::character::Character;
 use crate::curves;
-use crate::error::{write_atomic, write_png, Error, Result};
+use crate::error::{Error, Result, Staged};
 use crate::performance::Performance;
 use crate::plot::{self, LipTrack};
 use crate::video::{VideoJob, VideoReport, VideoSettings};
@@ -26,8 +26,22 @@ pub trait Sink {
         Ok(())
     }
 
-    /// Write the output.
-    fn write(&mut self, character: &Character, performance: &Performance) -> Result<()>;
+    /// Write the output's files into `staged`, to be renamed into place when the run
+    /// commits ([`Staged::commit`]). The video cannot wait: its encoder renames its own file
+    /// when it finishes, so a run stages every other output first and commits after it.
+    fn stage(
+        &mut self,
+        character: &Character,
+        performance: &Performance,
+        staged: &mut Staged,
+    ) -> Result<()>;
+
+    /// Write the output now: [`Sink::stage`], then commit.
+    fn write(&mut self, character: &Character, performance: &Performance) -> Result<()> {
+        let mut staged = Staged::new();
+        self.stage(character, performance, &mut staged)?;
+        staged.commit()
+    }
 }
 
 fn extension(path: &Path) -> Option<String> {
@@ -88,10 +102,15 @@ impl Sink for Curves {
         }
     }
 
-    fn write(&mut self, character: &Character, performance: &Performance) -> Result<()> {
+    fn stage(
+        &mut self,
+        character: &Character,
+        performance: &Performance,
+        staged: &mut Staged,
+    ) -> Result<()> {
         self.check()?;
         let format = self.format.expect("checked");
-        write_atomic(
+        staged.bytes(
             &self.path,
             Curves::text(format, character, performance).as_bytes(),
         )
@@ -126,7 +145,12 @@ impl Sink for LipPlot {
         }
     }
 
-    fn write(&mut self, character: &Character, performance: &Performance) -> Result<()> {
+    fn stage(
+        &mut self,
+        character: &Character,
+        performance: &Performance,
+        staged: &mut Staged,
+    ) -> Result<()> {
         self.check()?;
         let track = LipTrack::of(character, performance);
         let name = &performance.name;
@@ -136,9 +160,9 @@ impl Sink for LipPlot {
             .unwrap_or(name);
         let title = format!("oris: lip trajectory of {short}");
         if extension(&self.path).as_deref() == Some("svg") {
-            write_atomic(&self.path, plot::svg(&track, &title).as_bytes())
+            staged.bytes(&self.path, plot::svg(&track, &title).as_bytes())
         } else {
-            write_png(&plot::png(&track, &title), &self.path)
+            staged.png(&plot::png(&track, &title), &self.path)
         }
     }
 }
@@ -198,7 +222,14 @@ impl Sink for Video<'_> {
         self.settings.check()
     }
 
-    fn write(&mut self, character: &Character, performance: &Performance) -> Result<()> {
+    /// Renders and encodes at once (its file is renamed into place by the encoder); nothing
+    /// goes into `staged`.
+    fn stage(
+        &mut self,
+        character: &Character,
+        performance: &Performance,
+        _staged: &mut Staged,
+    ) -> Result<()> {
         self.settings.check()?;
         let mut job = VideoJob::new(character, &self.settings);
         if let Some(flag) = self.cancel {

@@ -46,10 +46,8 @@ pub(super) fn detached_pieces(mesh: &TriMesh, d: &FaceDescription) -> Vec<String
     }
     // pieces by root: (vertex count, lowest and highest vertex, sum of positions)
     let mut pieces: BTreeMap<u32, (usize, usize, usize, Vec3)> = BTreeMap::new();
-    for v in 0..n {
-        if !used[v] {
-            continue; // a vertex of no triangle is never drawn
-        }
+    for (v, _) in used.iter().enumerate().filter(|(_, u)| **u) {
+        // (a vertex of no triangle is never drawn)
         let r = root(&mut parent, v as u32);
         if r == face {
             continue;
