@@ -358,100 +358,63 @@ fn a_video_that_fails_midway_leaves_none_of_the_other_outputs() {
     std::fs::create_dir(&out).unwrap();
     std::fs::write(out.join("c.csv"), b"the user's old curves").unwrap();
     let tg = repo("data/speech/bobby_phones.TextGrid");
-    let o = Command::new(env!("CARGO_BIN_EXE_oris"))
-        .args([
+    let animate = |cues: &str, ffmpeg: Option<&std::path::Path>| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_oris"));
+        c.args([
             "animate",
             "-t",
             tg.to_str().unwrap(),
             "--curves",
             "c.csv",
             "--plot",
+        ])
+        .args([
             "p.svg",
             "--gltf",
             "g.glb",
             "--rhubarb",
-            "r.tsv",
+            cues,
             "--size",
             "160x120",
-            "-o",
-            "v.mp4",
-            "-q",
         ])
-        .env("ORIS_FFMPEG", &fake)
-        .current_dir(&out)
-        .output()
-        .unwrap();
+        .args(["-o", "v.mp4", "-q"])
+        .current_dir(&out);
+        if let Some(f) = ffmpeg {
+            c.env("ORIS_FFMPEG", f);
+        }
+        c.output().unwrap()
+    };
+    let left = || {
+        let mut v: Vec<String> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    let o = animate("r.tsv", Some(&fake));
     assert_eq!(o.status.code(), Some(1), "{}", err(&o));
     assert!(err(&o).contains("ffmpeg"), "{}", err(&o));
-    let left: Vec<String> = std::fs::read_dir(&out)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    assert_eq!(left, ["c.csv"], "only what was there before");
+    assert_eq!(left(), ["c.csv"], "only what was there before");
     assert_eq!(
         std::fs::read(out.join("c.csv")).unwrap(),
         b"the user's old curves"
     );
-    // the same run with a working encoder: an output that cannot be written (its folder is
-    // missing) leaves neither the video nor the others; then all are written
+    // with a working encoder: an output that cannot be written (its folder is missing)
+    // leaves neither the video nor the others; then all are written
     if Command::new("ffmpeg")
         .arg("-version")
         .output()
         .is_ok_and(|o| o.status.success())
     {
-        let o = Command::new(env!("CARGO_BIN_EXE_oris"))
-            .args([
-                "animate",
-                "-t",
-                tg.to_str().unwrap(),
-                "--curves",
-                "c.csv",
-                "--plot",
-                "p.svg",
-                "--rhubarb",
-                "no/such/r.tsv",
-                "--size",
-                "160x120",
-                "-o",
-                "v.mp4",
-                "-q",
-            ])
-            .current_dir(&out)
-            .output()
-            .unwrap();
+        let o = animate("no/such/r.tsv", None);
         assert_ne!(o.status.code(), Some(0), "{}", err(&o));
         assert!(err(&o).contains("no/such/r.tsv"), "{}", err(&o));
-        let left: Vec<String> = std::fs::read_dir(&out)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        assert_eq!(left, ["c.csv"], "a failed output leaves no other behind");
-        let o = Command::new(env!("CARGO_BIN_EXE_oris"))
-            .args([
-                "animate",
-                "-t",
-                tg.to_str().unwrap(),
-                "--curves",
-                "c.csv",
-                "--plot",
-                "p.svg",
-                "--gltf",
-                "g.glb",
-                "--rhubarb",
-                "r.tsv",
-                "--size",
-                "160x120",
-                "-o",
-                "v.mp4",
-                "-q",
-            ])
-            .current_dir(&out)
-            .output()
-            .unwrap();
+        assert_eq!(left(), ["c.csv"], "a failed output leaves no other behind");
+        let o = animate("r.tsv", None);
         assert!(o.status.success(), "{}", err(&o));
-        for f in ["c.csv", "p.svg", "g.glb", "r.tsv", "v.mp4"] {
-            assert!(out.join(f).is_file(), "{f}");
-        }
+        let want = ["c.csv", "g.glb", "p.svg", "r.tsv", "v.mp4"];
+        assert_eq!(left(), want);
         assert_ne!(
             std::fs::read(out.join("c.csv")).unwrap(),
             b"the user's old curves"

@@ -61,21 +61,9 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 /// Write bytes to `path` through a temporary file in the same folder, then rename: a reader
 /// sees the old file or the whole new one, never a part.
 pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
-    refuse_special(path)?;
-    let fail = |source| Error::Write {
-        path: path.to_path_buf(),
-        source,
-    };
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(std::path::Path::new("."));
-    let mut tmp = oris_media::output_temp_builder()
-        .tempfile_in(dir)
-        .map_err(fail)?;
-    std::io::Write::write_all(&mut tmp, bytes).map_err(fail)?;
-    tmp.persist(path).map_err(|e| fail(e.error))?;
-    Ok(())
+    let mut staged = Staged::new();
+    staged.bytes(path, bytes)?;
+    staged.commit()
 }
 
 /// Outputs written under temporary names beside their destinations, renamed into place
@@ -108,7 +96,6 @@ impl Staged {
             .tempfile_in(dir)
             .map_err(fail)?;
         std::io::Write::write_all(&mut tmp, bytes).map_err(fail)?;
-        tmp.as_file().sync_data().ok();
         self.files.push((tmp.into_temp_path(), path.to_path_buf()));
         Ok(())
     }
