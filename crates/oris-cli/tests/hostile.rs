@@ -345,15 +345,22 @@ fn a_face_description_that_does_not_follow_the_mesh_is_refused_with_the_contour(
     assert!(err(&o).contains("Remove them from the mesh"), "{}", err(&o));
 }
 
+/// A stand-in for ffmpeg in `dir`: a shell script running `body`.
+#[cfg(unix)]
+fn fake_ffmpeg(dir: &std::path::Path, body: &str) -> PathBuf {
+    use std::os::unix::fs::PermissionsExt;
+    let fake = dir.join("ffmpeg");
+    std::fs::write(&fake, format!("#!/bin/sh\n{body}\n")).unwrap();
+    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    fake
+}
+
 #[cfg(unix)]
 #[test]
 fn a_video_that_fails_midway_leaves_none_of_the_other_outputs() {
-    use std::os::unix::fs::PermissionsExt;
     let dir = tempfile::tempdir().unwrap();
     // an "ffmpeg" that takes a few frames and then fails
-    let fake = dir.path().join("ffmpeg");
-    std::fs::write(&fake, "#!/bin/sh\nhead -c 200000 > /dev/null\nexit 1\n").unwrap();
-    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let fake = fake_ffmpeg(dir.path(), "head -c 200000 > /dev/null\nexit 1");
     let out = dir.path().join("out");
     std::fs::create_dir(&out).unwrap();
     std::fs::write(out.join("c.csv"), b"the user's old curves").unwrap();
@@ -424,12 +431,9 @@ fn a_video_that_fails_midway_leaves_none_of_the_other_outputs() {
 
 #[test]
 fn an_encoder_that_stops_reading_is_stopped_after_the_timeout_and_nothing_is_left() {
-    use std::os::unix::fs::PermissionsExt;
     let dir = tempfile::tempdir().unwrap();
     // an "ffmpeg" that never reads its input (exec: no shell left holding the pipe)
-    let fake = dir.path().join("ffmpeg");
-    std::fs::write(&fake, "#!/bin/sh\nexec sleep 60\n").unwrap();
-    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let fake = fake_ffmpeg(dir.path(), "exec sleep 60");
     let out = dir.path().join("hung.mp4");
     let o = Command::new(env!("CARGO_BIN_EXE_oris"))
         .args([
