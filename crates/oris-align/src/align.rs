@@ -306,23 +306,28 @@ fn search(
         for &b in &next_active {
             let b = b as usize;
             let ss = &state_senone[b];
-            let (mut ns, mut nt) = hmm::advance(&score[b], &token[b], &trans[b]);
-            if entry_score[b] > ns[0] {
-                ns[0] = entry_score[b];
-                entries.push(Entry {
-                    node: b as u32,
-                    start: t as u32,
-                    prev: entry_from[b],
-                    score: offset + entry_score[b] as f64,
-                });
-                nt[0] = (entries.len() - 1) as u32;
-            }
-            for j in 0..3 {
-                if ns[j] > NEG {
-                    ns[j] += row[ss[j] as usize];
-                    best = best.max(ns[j]);
-                }
-            }
+            let senones = [
+                row[ss[0] as usize],
+                row[ss[1] as usize],
+                row[ss[2] as usize],
+            ];
+            let (ns, nt, top) = hmm::step(
+                &score[b],
+                &token[b],
+                &trans[b],
+                entry_score[b],
+                senones,
+                || {
+                    entries.push(Entry {
+                        node: b as u32,
+                        start: t as u32,
+                        prev: entry_from[b],
+                        score: offset + entry_score[b] as f64,
+                    });
+                    (entries.len() - 1) as u32
+                },
+            );
+            best = best.max(top);
             score[b] = ns;
             token[b] = nt;
             entry_score[b] = NEG;

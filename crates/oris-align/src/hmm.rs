@@ -5,6 +5,7 @@
 //! the index of the back-pointer of the phone entry its path came through, [`NONE`] for
 //! none); its transition matrix is the model's `[[f32; 4]; 3]` (log, column 3 the exit).
 //! [`advance`] moves the states one frame (before the frame's senone scores are added),
+//! [`step`] does a whole frame of a phone (advance, entry, senone scores),
 //! [`exit`] gives the best way out of the phone, [`compact`] drops the back-pointers no
 //! live state reaches and [`backtrace`] follows them from the end. Nothing here knows
 //! graphs, language models or audio.
@@ -35,6 +36,33 @@ pub(crate) fn advance(s: &[f32; 3], tk: &[u32; 3], tr: &[[f32; 4]; 3]) -> ([f32;
         }
     }
     (ns, nt)
+}
+
+/// One frame of a phone: [`advance`], then its entry (`entry`, the best score of coming in
+/// this frame) into the first state where it beats what was there, `record` giving the
+/// entry's back-pointer token, then the frame's senone scores of its three states. Returns
+/// the states, their tokens and the best of them.
+pub(crate) fn step(
+    s: &[f32; 3],
+    tk: &[u32; 3],
+    tr: &[[f32; 4]; 3],
+    entry: f32,
+    senones: [f32; 3],
+    record: impl FnOnce() -> u32,
+) -> ([f32; 3], [u32; 3], f32) {
+    let (mut ns, mut nt) = advance(s, tk, tr);
+    if entry > ns[0] {
+        ns[0] = entry;
+        nt[0] = record();
+    }
+    let mut best = NEG;
+    for j in 0..3 {
+        if ns[j] > NEG {
+            ns[j] += senones[j];
+            best = best.max(ns[j]);
+        }
+    }
+    (ns, nt, best)
 }
 
 /// The best score of leaving the phone after this frame, and its token ([`NEG`] when no

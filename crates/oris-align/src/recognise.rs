@@ -304,9 +304,9 @@ fn search(
             }
             let c = b % p;
             let tr = &trans[c];
-            let (mut ns, mut nt) = hmm::advance(&s, &token[b], tr);
-            if entry_score[b] > ns[0] {
-                ns[0] = entry_score[b];
+            let col = 3 * c;
+            let senones = [row[col], row[col + 1], row[col + 2]];
+            let (ns, nt, top) = hmm::step(&s, &token[b], tr, entry_score[b], senones, || {
                 entries.push(Entry {
                     node: b as u32,
                     start: t as u32,
@@ -314,15 +314,9 @@ fn search(
                     lm: entry_lm[b],
                     score: offset + f64::from(entry_score[b]),
                 });
-                nt[0] = (entries.len() - 1) as u32;
-            }
-            let col = 3 * c;
-            for j in 0..3 {
-                if ns[j] > NEG {
-                    ns[j] += row[col + j];
-                    best = best.max(ns[j]);
-                }
-            }
+                (entries.len() - 1) as u32
+            });
+            best = best.max(top);
             score[b] = ns;
             token[b] = nt;
             entry_score[b] = NEG;
