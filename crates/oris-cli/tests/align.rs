@@ -8,6 +8,11 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+/// What the run said on stderr.
+fn err(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
 fn tmp(name: &str) -> PathBuf {
     common::scratch("align", name)
 }
@@ -81,11 +86,7 @@ fn align(name: &str) -> Output {
         ],
         &[],
     );
-    assert!(
-        o.status.success(),
-        "{name}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert!(o.status.success(), "{name}: {}", err(&o));
     o
 }
 
@@ -151,7 +152,7 @@ fn every_output_format_and_the_same_bytes_twice() {
                 ],
                 &[],
             );
-            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            assert!(o.status.success(), "{}", err(&o));
         }
         assert_eq!(
             std::fs::read(&a).unwrap(),
@@ -181,7 +182,7 @@ fn every_output_format_and_the_same_bytes_twice() {
         &[],
     );
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains(".TextGrid, .json or .lab"));
+    assert!(err(&o).contains(".TextGrid, .json or .lab"));
 }
 
 #[test]
@@ -198,13 +199,8 @@ fn without_the_model_the_message_names_the_package() {
         ],
         &[("ORIS_ACOUSTIC_MODEL", "/nonexistent/model")],
     );
-    assert_eq!(
-        o.status.code(),
-        Some(1),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{}", err(&o));
+    let e = err(&o);
     assert!(
         e.contains("pocketsphinx-en-us") && e.contains("/nonexistent/model"),
         "{e}"
@@ -237,11 +233,7 @@ fn silence_too_little_audio_and_the_wrong_text_are_said() {
         &[],
     );
     assert_eq!(o.status.code(), Some(2));
-    assert!(
-        String::from_utf8_lossy(&o.stderr).contains("silent"),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert!(err(&o).contains("silent"), "{}", err(&o));
     // 50 ms of noise for twenty words
     let short = tmp("short.wav");
     let noise: Vec<i16> = (0..800u32)
@@ -261,11 +253,7 @@ fn silence_too_little_audio_and_the_wrong_text_are_said() {
         &[],
     );
     assert_eq!(o.status.code(), Some(2));
-    assert!(
-        String::from_utf8_lossy(&o.stderr).contains("too short"),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert!(err(&o).contains("too short"), "{}", err(&o));
     assert!(!tmp("s.TextGrid").exists() && !tmp("t.TextGrid").exists());
     // the wrong words still give an alignment, and say that they fit badly
     let bobby = repo("tests/data/alignment/praatio-bobby.wav");
@@ -280,12 +268,8 @@ fn silence_too_little_audio_and_the_wrong_text_are_said() {
         ],
         &[],
     );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(
-        String::from_utf8_lossy(&o.stderr).contains("fit the audio poorly"),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(err(&o).contains("fit the audio poorly"), "{}", err(&o));
 }
 
 /// The samples of a recording in int16 scale, and its rate.
@@ -322,11 +306,7 @@ fn noise_music_and_clipping_give_an_alignment_with_confidences() {
             ],
             &[],
         );
-        assert!(
-            o.status.success(),
-            "{name}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
+        assert!(o.status.success(), "{name}: {}", err(&o));
         let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap();
         let said = v["words"]
             .as_array()
@@ -434,8 +414,7 @@ fn a_recording_and_its_text_animate_with_the_lips_closed_at_every_bilabial() {
         ],
         &[("ORIS_FFMPEG", "/nonexistent/ffmpeg")],
     );
-    let tsv = std::fs::read_to_string(&cues)
-        .unwrap_or_else(|_| panic!("no cues: {}", String::from_utf8_lossy(&o.stderr)));
+    let tsv = std::fs::read_to_string(&cues).unwrap_or_else(|_| panic!("no cues: {}", err(&o)));
     let cue: Vec<(f64, String)> = tsv
         .lines()
         .map(|l| {
@@ -526,7 +505,7 @@ fn other_languages_are_warped_onto_espeak_ng_speech() {
         ],
         &env,
     );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{}", err(&o));
     let out = tmp("de.TextGrid");
     let o = oris(
         &[
@@ -541,12 +520,8 @@ fn other_languages_are_warped_onto_espeak_ng_speech() {
         ],
         &env,
     );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(
-        String::from_utf8_lossy(&o.stderr).contains("warping onto espeak-ng"),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(err(&o).contains("warping onto espeak-ng"), "{}", err(&o));
     let (want, got) = (tier(&truth, "words"), tier(&out, "words"));
     assert_eq!(
         got.iter().map(|w| w.2.as_str()).collect::<Vec<_>>(),
@@ -592,12 +567,8 @@ fn a_recording_without_its_words_has_its_phones_recognised() {
         ],
         &[],
     );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(
-        String::from_utf8_lossy(&o.stderr).contains("phone trigrams"),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(err(&o).contains("phone trigrams"), "{}", err(&o));
     // measured: 93 of 203 phones matched (pocketsphinx 5's allphone search: 83), median 10 ms
     let s = String::from_utf8_lossy(&o.stdout);
     let matched: usize = s
@@ -629,7 +600,7 @@ fn a_recording_without_its_words_has_its_phones_recognised() {
         &[("ORIS_FFMPEG", "/nonexistent/ffmpeg")],
     );
     let rows = std::fs::read_to_string(&curves)
-        .unwrap_or_else(|_| panic!("{}", String::from_utf8_lossy(&o.stderr)))
+        .unwrap_or_else(|_| panic!("{}", err(&o)))
         .lines()
         .count()
         - 1;
@@ -677,13 +648,8 @@ fn a_damaged_model_is_refused_naming_its_file() {
         ],
         &[],
     );
-    assert_eq!(
-        o.status.code(),
-        Some(2),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    let e = err(&o);
     assert!(e.contains("sendump") && !e.contains("panicked"), "{e}");
     assert!(!out.exists());
 }
@@ -707,13 +673,8 @@ fn a_word_the_lexicon_lacks_needs_espeak_ng_and_says_so() {
         &[("ORIS_ESPEAK", "/nonexistent/espeak-ng")],
     );
     // as for a transcript's words: the input names what it needs (exit 2)
-    assert_eq!(
-        o.status.code(),
-        Some(2),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    let e = err(&o);
     assert!(
         e.contains("word 4")
             && e.contains("'zxqwledger'")
