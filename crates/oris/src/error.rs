@@ -102,14 +102,16 @@ impl Staged {
 
     /// Stage a PNG for `path`.
     pub fn png(&mut self, img: &image::RgbImage, path: &std::path::Path) -> Result<()> {
-        let bytes = oris_render::png_bytes(img)
-            .map_err(|e| Error::input(format!("{}: {e}", path.display())))?;
+        let bytes = oris_render::png_bytes(img).map_err(|e| Error::Write {
+            path: path.to_path_buf(),
+            source: std::io::Error::other(e),
+        })?;
         self.bytes(path, &bytes)
     }
 
     /// Stage a 16-bit WAV of `audio` for `path`.
     pub fn wav(&mut self, audio: &oris_media::Audio, path: &std::path::Path) -> Result<()> {
-        refuse_special(path)?;
+        refuse_special(path)?; // as the user's input (exit 2), before oris-media's own check
         let tmp = oris_media::stage_wav(audio, path)?;
         self.files.push((tmp, path.to_path_buf()));
         Ok(())
