@@ -102,7 +102,7 @@ pub struct Face {
     /// Rest bounds of the skin.
     pub skin_bounds: (Vec3, Vec3),
     /// What the preparation found doubtful in the mesh, each with what to change (pieces
-    /// not joined to the face, which stay still); empty for the canonical face.
+    /// not joined to the face, taken for skin); empty for the canonical face.
     pub warnings: Vec<String>,
 }
 

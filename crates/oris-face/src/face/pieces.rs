@@ -10,10 +10,10 @@ use glam::Vec3;
 use std::collections::BTreeMap;
 
 /// Pieces of the mesh not joined by edges to the face (the piece holding the `chin`
-/// landmark): a head's own teeth, eyeballs, hair or body kept as separate meshes. The
-/// muscles, jaw and lids move the face's skin (and the teeth, tongue and eyeballs the
-/// preparation builds), so such pieces would stay still; each is named with its vertices
-/// and the landmark it lies nearest, for the user to remove or join.
+/// landmark): a head's own teeth, eyeballs, hair or body kept as separate meshes. Such a
+/// piece is taken for skin: it does not turn rigidly with the jaw or the gaze as teeth and
+/// eyeballs do, and only bends where a muscle's zone reaches it. Each is named with its
+/// vertices and the landmark it lies nearest, for the user to remove or join.
 pub(super) fn detached_pieces(mesh: &TriMesh, d: &FaceDescription) -> Vec<String> {
     let n = mesh.positions.len();
     let mut parent: Vec<u32> = (0..n as u32).collect();
@@ -84,9 +84,9 @@ pub(super) fn detached_pieces(mesh: &TriMesh, d: &FaceDescription) -> Vec<String
         .collect();
     vec![format!(
         "{} piece{} of the mesh {} not joined to the face (the piece holding the chin): {}{}. \
-         They will stay still: the muscles, jaw and eyelids move the face's skin and the teeth, \
-         tongue and eyeballs oris builds for it. Remove them from the mesh (a head's own teeth \
-         and eyeballs are replaced by oris's), or join them to the face by shared vertices",
+         oris takes them for skin: they do not turn with the jaw or the gaze as teeth and \
+         eyeballs do, and bend only where a muscle reaches them. Remove them from the mesh (oris \
+         builds its own teeth, tongue and eyeballs), or join them to the face by shared vertices",
         list.len(),
         if list.len() == 1 { "" } else { "s" },
         if list.len() == 1 { "is" } else { "are" },
