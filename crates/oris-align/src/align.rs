@@ -146,8 +146,12 @@ struct Entry {
     start: u32,
     /// The entry before it, or u32::MAX.
     prev: u32,
-    /// Path score (absolute, relative to frame bests) when the node was entered.
+    /// Path score (absolute, relative to frame bests) when the node was entered, its entry
+    /// cost included.
     score: f64,
+    /// The node's entry cost (a filler's silence or noise probability), which belongs to
+    /// the choice of entering it, not to the phone before.
+    cost: f32,
 }
 
 /// Aligns `frames` to `words` said in order.
@@ -323,6 +327,7 @@ fn search(
                         start: t as u32,
                         prev: entry_from[b],
                         score: offset + entry_score[b] as f64,
+                        cost: entry_cost[b],
                     });
                     (entries.len() - 1) as u32
                 },
@@ -395,7 +400,7 @@ fn collect(graph: &Graph, path: &(Vec<Entry>, f64), frames: usize) -> Alignment 
     let mut phones = Vec::with_capacity(entries.len());
     for (i, e) in entries.iter().enumerate() {
         let (end, end_score) = match entries.get(i + 1) {
-            Some(n) => (n.start as usize, n.score),
+            Some(n) => (n.start as usize, n.score - f64::from(n.cost)),
             None => (frames, *final_score),
         };
         let node = &graph.nodes[e.node as usize];

@@ -161,7 +161,8 @@ pub fn run(a: AlignArgs) -> Result<()> {
                 .phones
                 .iter()
                 .map(|p| (p.start, p.end, p.label.clone())),
-            Alphabet::Arpabet,
+            // ARPAbet from the acoustic model, IPA from the warp onto espeak-ng's speech
+            aligned.alphabet,
         );
         print_agreement(&oris::align::compare::compare(&r, &hyp));
     }

@@ -546,6 +546,32 @@ fn other_languages_are_warped_onto_espeak_ng_speech() {
         "{:?}",
         tier(&out, "phones")
     );
+    // and are scored as IPA against the synthesizer's own phones: the same espeak-ng
+    // phones, so nearly all match (read as ARPAbet, most would not)
+    let o = oris(
+        &[
+            "align",
+            wav.to_str().unwrap(),
+            "--text",
+            text,
+            "--language",
+            "de",
+            "-o",
+            tmp("de2.TextGrid").to_str().unwrap(),
+            "--reference",
+            truth.to_str().unwrap(),
+        ],
+        &env,
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let said = String::from_utf8_lossy(&o.stdout).into_owned() + &err(&o);
+    let share: f64 = said
+        .split(" matched ")
+        .nth(1)
+        .and_then(|r| r.split(['(', '%']).nth(1))
+        .and_then(|p| p.parse().ok())
+        .unwrap_or_else(|| panic!("no agreement in: {said}"));
+    assert!(share >= 90.0, "{share}% of the phones matched: {said}");
 }
 
 #[test]
