@@ -46,7 +46,7 @@ impl Default for Options {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum AlignError {
     /// There is no audio to align.
-    #[error("the audio has no frames to align (it is shorter than 26 ms)")]
+    #[error("the audio has no samples")]
     NoFrames,
     /// A word has no pronunciation the model can say.
     #[error("word {0} has no pronunciation")]
@@ -61,8 +61,17 @@ pub enum AlignError {
         /// Frames they need.
         needed_frames: usize,
     },
-    /// No path reached the end within the beam.
-    #[error("no alignment reached the end of the text within the search beam")]
+    /// Audio too short for recognition: a phone needs three frames.
+    #[error("the audio ({frames} frames of 10 ms) is too short to recognise: a phone needs 3")]
+    TooShortToRecognise {
+        /// Frames in the audio.
+        frames: usize,
+    },
+    /// The model has no `SIL` phone to put between words.
+    #[error("the acoustic model has no SIL phone")]
+    NoSilence,
+    /// No path reached the end of the audio, even without pruning.
+    #[error("no path through the model reached the end of the audio, even without pruning")]
     NoPath,
 }
 
@@ -132,8 +141,8 @@ impl Alignment {
         } else if frame >= frames {
             duration
         } else {
-            // to 0.1 ms, so that files show 0.2978, not 0.29779999999999995
             // frame / 100 is the nearest double to the time, as a decimal reader expects
+            // (0.35, not 0.35000000000000003); the front end refuses other frame rates
             (frame as f64 / 100.0).min(duration)
         }
     }
@@ -190,7 +199,7 @@ pub fn align(
             needed_frames,
         });
     }
-    let silence = model.mdef.ci_phone("SIL").unwrap_or(0);
+    let silence = model.mdef.silence().ok_or(AlignError::NoSilence)?;
     let mut fillers = vec![silence];
     for (_, phone) in &model.noise_words {
         if let Some(f) = model.mdef.ci_phone(phone) {

@@ -83,9 +83,8 @@ struct Loop {
     hist_of: Vec<u32>,
     /// `[h][c][d]`: the cost of entering phone `d` from node `(h, c)`.
     enter: Vec<f32>,
-    /// Per phone: the cost of starting with it, and its node's history.
+    /// Per phone: the cost of starting with it (from history 0, `<s>`).
     start: Vec<f32>,
-    start_hist: usize,
     /// `[h][c]`: the cost of ending after node `(h, c)`.
     end: Vec<f32>,
 }
@@ -102,25 +101,11 @@ impl Loop {
                 hist_of: vec![0; p],
                 enter: vec![ins; p * p],
                 start: vec![ins; p],
-                start_hist: 0,
                 end: vec![0.0; p],
             };
         };
-        // each phone's word by name (fillers and unknown phones as SIL, as pocketsphinx does)
-        let sil = model
-            .mdef
-            .silence()
-            .and_then(|s| lm.word(&model.mdef.ci_phones()[usize::from(s)]));
-        let word: Vec<Option<u32>> = model
-            .mdef
-            .ci_phones()
-            .iter()
-            .enumerate()
-            .map(|(ci, name)| match lm.word(name) {
-                Some(w) if !model.mdef.is_filler(ci as u16) => Some(w),
-                own => own.or(sil),
-            })
-            .collect();
+        // each phone's word (fillers and unknown phones as SIL, as pocketsphinx does)
+        let word: Vec<Option<u32>> = (0..p).map(|c| lm.ci_word(c as u16)).collect();
         let (bos, eos) = (lm.start(), lm.end());
         // histories: for a trigram model, <s> (or nothing) and each phone's word
         let mut hists: Vec<Option<u32>> = vec![bos];
@@ -172,7 +157,6 @@ impl Loop {
             hist_of,
             enter,
             start,
-            start_hist: 0,
             end,
         }
     }
@@ -189,10 +173,8 @@ pub fn recognise(
         return Err(AlignError::NoFrames);
     }
     if frames.len() < 3 {
-        return Err(AlignError::TooShort {
+        return Err(AlignError::TooShortToRecognise {
             frames: frames.len(),
-            needed: 1,
-            needed_frames: 3,
         });
     }
     let lp = Loop::new(model, lm, options);
@@ -256,7 +238,7 @@ fn search(
         // entries into state 0 at frame t: the start, or a predecessor's exit at t-1
         if t == 0 {
             for d in 0..p {
-                let b = lp.start_hist * p + d;
+                let b = d; // history 0
                 entry_score[b] = lp.start[d];
                 entry_lm[b] = lp.start[d];
                 entry_from[b] = NONE;
@@ -343,14 +325,10 @@ fn search(
     // the best exit at the last frame, with the end's cost
     let mut end = (NEG, NEG, NONE);
     for a in 0..n {
-        let s = &score[a];
-        let tr = &trans[a % p];
-        for i in 0..3 {
-            let v = s[i] + tr[i][3];
-            let total = v + lp.end[a];
-            if v > NEG && total > end.0 {
-                end = (total, v, token[a][i]);
-            }
+        let (v, tk) = hmm::exit(&score[a], &token[a], &trans[a % p]);
+        let total = v + lp.end[a];
+        if v > NEG && total > end.0 {
+            end = (total, v, tk);
         }
     }
     if end.0 == NEG || end.2 == NONE {

@@ -289,7 +289,7 @@ fn too_little_audio_is_an_error() {
     assert_eq!(recognise(m, &[], Some(&lm), &o), Err(AlignError::NoFrames));
     assert!(matches!(
         recognise(m, &[[0.0; 39]; 2], None, &o),
-        Err(AlignError::TooShort { frames: 2, .. })
+        Err(AlignError::TooShortToRecognise { frames: 2 })
     ));
     // three frames are one phone
     let p = recognise(m, &[[0.0; 39]; 3], Some(&lm), &o).unwrap();

@@ -227,8 +227,9 @@ impl FeatParams {
             "-samprate" => self.sample_rate = positive(parse_num(v)?, "sample rate")?,
             "-frate" => {
                 let r: u32 = parse_num(v)?;
-                if r == 0 {
-                    return Err("the frame rate must be positive".into());
+                if r != 100 {
+                    // alignments and recognitions are timed in 10 ms frames
+                    return unsupported(&format!("a frame rate of {r} a second (only 100)"));
                 }
                 self.frame_rate = r;
             }
