@@ -678,6 +678,30 @@ fn a_damaged_model_is_refused_naming_its_file() {
     let e = err(&o);
     assert!(e.contains("sendump") && !e.contains("panicked"), "{e}");
     assert!(!out.exists());
+    // the same for its feat.params and for the phone language model beside it
+    std::fs::write(dir.join("sendump"), &sendump).unwrap();
+    let params = std::fs::read_to_string(dir.join("feat.params")).unwrap();
+    std::fs::write(dir.join("feat.params"), format!("{params}\n-frate 50\n")).unwrap();
+    let args = [
+        "align",
+        wav.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--model",
+    ];
+    let o = oris(&[&args[..], &[dir.to_str().unwrap()]].concat(), &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(
+        err(&o).contains("feat.params") && err(&o).contains("frame rate"),
+        "{}",
+        err(&o)
+    );
+    std::fs::write(dir.join("feat.params"), params).unwrap();
+    std::fs::write(dir.join("en-us-phone.lm.bin"), b"Darpa Trie LM\0 cut short").unwrap();
+    let o = oris(&[&args[..], &[dir.to_str().unwrap()]].concat(), &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(err(&o).contains("en-us-phone.lm.bin"), "{}", err(&o));
+    assert!(!out.exists());
 }
 
 #[test]

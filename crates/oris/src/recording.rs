@@ -342,10 +342,11 @@ fn prepare(
     options: &RecordingOptions,
 ) -> Result<(PathBuf, AcousticModel, Vec<[f32; 39]>, f64)> {
     let dir = find_model(options.model.as_deref())?;
-    // a model that is there but unreadable is the input's fault (exit 2), with its file named
+    // a model that is there but unreadable (any of its files, feat.params and the phone
+    // language model beside it too) is the input's fault (exit 2), with its file named
     let model = AcousticModel::load(&dir).map_err(|e| Error::input(e.to_string()))?;
     let bad_params = |e: oris_align::frontend::FrontEndError| {
-        Error::Missing(format!("{}: {e}", dir.join("feat.params").display()))
+        Error::input(format!("{}: {e}", dir.join("feat.params").display()))
     };
     let front = FrontEnd::new(&FeatParams::parse(&model.feat_params).map_err(bad_params)?)
         .map_err(bad_params)?;
@@ -379,7 +380,7 @@ pub fn recognise_recording(
             notes.push(format!("phone trigrams from {}", p.display()));
             Some(
                 oris_align::lm::PhoneLm::load(p, &model.mdef)
-                    .map_err(|e| Error::Missing(e.to_string()))?,
+                    .map_err(|e| Error::input(e.to_string()))?,
             )
         }
         None => {
