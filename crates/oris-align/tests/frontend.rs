@@ -82,12 +82,24 @@ fn cepstra_match_sphinx_fe() {
     for (i, a) in abs.iter().enumerate() {
         assert!(*a < 1e-4, "c{i}: max abs difference {a}");
     }
-    // The whole way at the model's rate gives the same cepstra, normalised.
+    // The whole way at the model's rate gives the same cepstra, normalised (batch CMN:
+    // each coefficient less its mean over the utterance).
     let feats = fe.features(
         &samples.iter().map(|&s| s / 32768.0).collect::<Vec<_>>(),
         16000,
     );
     assert_eq!(feats.len(), ours.len());
+    for i in 0..N_CEP {
+        let mean = ours.iter().map(|c| c[i] as f64).sum::<f64>() / ours.len() as f64;
+        for (f, c) in feats.iter().zip(&ours) {
+            let want = c[i] as f64 - mean;
+            assert!(
+                (f[i] as f64 - want).abs() < 1e-3,
+                "c{i}: {} vs {want}",
+                f[i]
+            );
+        }
+    }
 }
 
 /// 39-dimensional frames as sphinxbase's `feat` wrote them (raw little-endian f32, no header).
@@ -230,7 +242,6 @@ fn deltas_follow_the_formula_at_the_edges() {
         assert!((f[0][2 * N_CEP + i] - ((c[3][i] - c[0][i]) - (c[1][i] - c[0][i]))).abs() < 1e-5);
         assert!((f[n - 1][N_CEP + i] - (c[n - 1][i] - c[n - 3][i])).abs() < 1e-5);
     }
-    assert_eq!(FEAT_DIM, 39);
 }
 
 /// The resampled path lands on the same features as the 16 kHz path: the excerpt taken up

@@ -161,12 +161,11 @@ fn lookups_fall_back_as_sphinx_does() {
 
 /// Every row of `pocketsphinx_mdef_convert -text`'s output, when `ORIS_MDEF_TEXT` names it.
 #[test]
+#[ignore = "needs ORIS_MDEF_TEXT: the output of `pocketsphinx_mdef_convert -text mdef`"]
 fn every_row_matches_mdef_convert_when_given() {
     let Some(m) = common::model() else { return };
-    let Ok(path) = std::env::var("ORIS_MDEF_TEXT") else {
-        println!("not checked: set ORIS_MDEF_TEXT to the output of `pocketsphinx_mdef_convert -text mdef`");
-        return;
-    };
+    let path = std::env::var("ORIS_MDEF_TEXT")
+        .expect("ORIS_MDEF_TEXT names the output of `pocketsphinx_mdef_convert -text mdef`");
     let text = std::fs::read_to_string(path).unwrap();
     let md = &m.mdef;
     let rows: Vec<Vec<&str>> = text

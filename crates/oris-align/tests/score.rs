@@ -223,7 +223,11 @@ fn order_blocks_and_options() {
         lower += usize::from(*a < *b - 1e-3);
         n += 1;
     }
-    println!("the floor raised {lower} of {n} scores");
+    // the floor does something on real frames (63 of 350 measured), not everything
+    assert!(
+        lower > 0 && lower < n,
+        "the floor raised {lower} of {n} scores"
+    );
     // A frame far from everything still scores finitely.
     let far = SenoneScorer::new(m, &senones).score(&[[1e3f32; 39]]);
     assert!(far.iter().all(|s| s.is_finite()), "{far:?}");
