@@ -212,7 +212,7 @@ pub fn align(
     // a recording that strays from its text can fall out of the beam: widen it, then
     // search without pruning
     let mut result = Err(AlignError::NoPath);
-    for beam in [options.beam, options.beam * 4.0, f32::INFINITY] {
+    for beam in hmm::widening(options.beam) {
         result = search(
             model,
             frames,

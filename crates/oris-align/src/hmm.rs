@@ -21,6 +21,19 @@ pub(crate) trait Backpointer: Copy {
     fn set_prev(&mut self, prev: u32);
 }
 
+/// The beams a search tries in turn when nothing survives: the one asked for, four times
+/// it, then no pruning; each wider than the one before (an unpruned search runs once).
+pub(crate) fn widening(beam: f32) -> impl Iterator<Item = f32> {
+    let mut last = f32::NEG_INFINITY;
+    [beam, beam * 4.0, f32::INFINITY]
+        .into_iter()
+        .filter(move |&b| {
+            let wider = b > last;
+            last = last.max(b);
+            wider
+        })
+}
+
 /// The states after one frame of transitions within the phone (self-loops, next state,
 /// the skip where the matrix has one), each with the token of the state it came from.
 pub(crate) fn advance(s: &[f32; 3], tk: &[u32; 3], tr: &[[f32; 4]; 3]) -> ([f32; 3], [u32; 3]) {
@@ -152,6 +165,15 @@ mod tests {
         fn set_prev(&mut self, prev: u32) {
             self.1 = prev;
         }
+    }
+
+    #[test]
+    fn beams_widen_and_an_unpruned_search_runs_once() {
+        assert_eq!(
+            widening(100.0).collect::<Vec<_>>(),
+            [100.0, 400.0, f32::INFINITY]
+        );
+        assert_eq!(widening(f32::INFINITY).collect::<Vec<_>>(), [f32::INFINITY]);
     }
 
     #[test]

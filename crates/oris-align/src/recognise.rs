@@ -179,7 +179,7 @@ pub fn recognise(
     }
     let lp = Loop::new(model, lm, options);
     let mut result = Err(AlignError::NoPath);
-    for beam in [options.beam, options.beam * 4.0, f32::INFINITY] {
+    for beam in hmm::widening(options.beam) {
         result = search(model, frames, &lp, beam);
         if result.is_ok() {
             break;
