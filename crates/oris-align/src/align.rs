@@ -5,7 +5,8 @@
 //! (100 per second, from [`crate::frontend`]) and the words with their pronunciations, and
 //! gives every phone and word with its first frame, its end frame (exclusive) and a score:
 //! the mean per-frame log-likelihood of its frames relative to the best senone of each frame
-//! (0 is a perfect fit), and a confidence in 0..1 derived from it. Frames are scored in
+//! among the text's and the context-independent ones (0 is a perfect fit), and a confidence
+//! in 0..1 derived from it. Frames are scored in
 //! fixed chunks, so memory grows with the number of phone entries the search keeps, not with
 //! the number of senones times frames. The result is the same on every run and machine
 //! (no threads, no randomness). Times in seconds are the caller's business
@@ -236,7 +237,16 @@ fn search(
     options: &Options,
     silence: u16,
 ) -> Result<(Vec<Entry>, f64), AlignError> {
-    let senones = graph.senones();
+    // the utterance's senones, and the context-independent ones: every frame's scores are
+    // relative to the best of them all, so a word's score says how far its triphones are
+    // from the best any phone does there (not just the best of the text's own phones,
+    // which flatters a wrong text). It costs the codebooks of the phones the text lacks:
+    // 10% more instructions for a 180-word text; only the CI senones of codebooks the
+    // text uses cost nothing but flag fewer words of a wrong short text (1 of 4, not 2)
+    let mut senones = graph.senones();
+    senones.extend(0..model.mdef.n_ci_senones() as u16);
+    senones.sort_unstable();
+    senones.dedup();
     let mut column = vec![u32::MAX; model.mdef.n_senones()];
     for (i, &s) in senones.iter().enumerate() {
         column[s as usize] = i as u32;
@@ -461,8 +471,13 @@ fn collect(graph: &Graph, path: &(Vec<Entry>, f64), frames: usize) -> Alignment 
     }
     for w in &mut words {
         w.score /= (w.end - w.start).max(1) as f32;
-        // a mean of -1 nat per frame below the best senone halves the confidence
-        w.confidence = (w.score * std::f32::consts::LN_2).exp().clamp(0.0, 1.0);
+        // a mean of -2 nats per frame below the best senone (any phone's, context-free
+        // ones included) halves the confidence: on the six reference recordings the words
+        // of the right text have median scores of -1.5 to -4.3, those of a wrong text
+        // -5.4 to -9.4, so 0.2 (-4.6) lies between (docs/alignment.md)
+        w.confidence = (0.5 * w.score * std::f32::consts::LN_2)
+            .exp()
+            .clamp(0.0, 1.0);
     }
     Alignment {
         phones,

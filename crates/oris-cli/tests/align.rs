@@ -272,6 +272,67 @@ fn silence_too_little_audio_and_the_wrong_text_are_said() {
     assert!(err(&o).contains("fit the audio poorly"), "{}", err(&o));
 }
 
+/// The confidences of `oris align REC --text TEXT` (a transcript's words), word by word.
+fn word_confidences(rec: &str, text: &str) -> Vec<f64> {
+    let out = tmp("conf.json");
+    let (rec, text) = (repo(rec), repo(text));
+    let o = oris(
+        &[
+            "align",
+            rec.to_str().unwrap(),
+            "--text",
+            text.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "-q",
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let tier = v["tiers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|t| t["name"] == "confidence")
+        .unwrap();
+    tier["segments"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["label"].as_str().unwrap().parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn a_clean_recording_is_confident_and_another_recordings_words_are_not() {
+    if !have_model() {
+        return;
+    }
+    let d = "tests/data/alignment/";
+    let under = |c: &[f64]| c.iter().filter(|&&c| c < 0.2).count();
+    // a clean read recording with its own words: few fit poorly (5 of 58 measured; 40
+    // when the frames' best was taken over the text's own senones only)
+    let own = word_confidences(
+        &format!("{d}mfa-acoustic_corpus.wav"),
+        &format!("{d}mfa-acoustic_corpus.TextGrid"),
+    );
+    assert_eq!(own.len(), 58);
+    assert!(under(&own) <= 8, "{} of 58 under 0.2: {own:?}", under(&own));
+    // the same recording with another's four words: all fit poorly
+    let wrong = word_confidences(
+        &format!("{d}mfa-acoustic_corpus.wav"),
+        &format!("{d}praatio-bobby.TextGrid"),
+    );
+    assert_eq!(under(&wrong), wrong.len(), "{wrong:?}");
+    let median = |mut c: Vec<f64>| {
+        c.sort_by(f64::total_cmp);
+        c[c.len() / 2]
+    };
+    assert!(median(own) > 0.3 && median(wrong) < 0.2);
+}
+
 /// The samples of a recording in int16 scale, and its rate.
 fn samples_of(path: &Path) -> (Vec<i16>, u32) {
     let a = oris_media::read_audio(path).unwrap();

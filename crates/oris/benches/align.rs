@@ -1,6 +1,7 @@
 //! Forced alignment of a real recording: 26.7 s of conversational speech (the Montreal
-//! Forced Aligner's test corpus) to its words, model loading excluded and included
-//! (target: at least 100x real time on one core). Needs Debian's pocketsphinx-en-us;
+//! Forced Aligner's test corpus) to its words, model loading included, and the model's
+//! loading alone (the difference is what pocketsphinx's timed alignment passes compare
+//! with; target: at least 100x real time on one core). Needs Debian's pocketsphinx-en-us;
 //! without it the benchmark says so and measures nothing.
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -21,6 +22,10 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("26.7 s recording, model load included", |b| {
         b.iter(|| align_recording(Recording::Audio(&audio), &words, "bench", &options).unwrap())
+    });
+    let dir = find_model(None).unwrap();
+    g.bench_function("model load alone", |b| {
+        b.iter(|| oris::align::model::AcousticModel::load(&dir).unwrap())
     });
     g.finish();
 }
