@@ -74,23 +74,9 @@ pub fn align_words(
 ) -> Result<AlignedSpeech> {
     let (language, why) = match &options.language {
         Some(l) => (l.clone(), "as asked".to_string()),
-        None => {
-            // the acoustic model aligns English far better than the warp: a text half in
-            // the English lexicon ("montreal forced aligner") is English here
-            let lexicon = Lexicon::cmudict();
-            let coverage = lexicon.coverage(words.iter().map(String::as_str));
-            if coverage >= 0.5 {
-                (
-                    "en-US".to_string(),
-                    format!(
-                        "{:.0}% of the words are in the English lexicon",
-                        100.0 * coverage
-                    ),
-                )
-            } else {
-                crate::source::identify_language(&words.join(" "), lexicon)
-            }
-        }
+        // the acoustic model aligns English far better than the warp: a text half in the
+        // English lexicon ("montreal forced aligner") is English here
+        None => crate::source::identify_language_from(&words.join(" "), Lexicon::cmudict(), 0.5),
     };
     let mut aligned = if crate::synth::is_english(&language) {
         align_recording(recording, words, name, options)?
@@ -391,26 +377,19 @@ pub fn recognise_recording(
     let timed = oris_align::recognise::recognise(&model, &frames, lm.as_ref(), &Default::default())
         .map_err(|e| Error::input(format!("{name}: {e}")))?;
     let at = |f: usize| Alignment::boundary_seconds(f, frames.len(), duration);
-    let mut phones: Vec<AlignedPhone> = Vec::new();
-    for p in &timed {
-        let name = &model.mdef.ci_phones()[p.phone as usize];
-        let label = if model.mdef.is_filler(p.phone) {
-            String::new()
-        } else {
-            name.clone()
-        };
-        match phones.last_mut() {
-            Some(prev) if label.is_empty() && prev.label.is_empty() => prev.end = at(p.end),
-            _ => phones.push(AlignedPhone {
-                start: at(p.start),
-                end: at(p.end),
-                label,
-            }),
-        }
-    }
-    if let Some(last) = phones.last_mut() {
-        last.end = duration;
-    }
+    let phones = gap_free(
+        timed.iter().map(|p| AlignedPhone {
+            start: at(p.start),
+            end: at(p.end),
+            // silence and noises as empty labels
+            label: if model.mdef.is_filler(p.phone) {
+                String::new()
+            } else {
+                model.mdef.ci_phones()[p.phone as usize].clone()
+            },
+        }),
+        duration,
+    );
     Ok(AlignedSpeech {
         words: Vec::new(),
         phones,
@@ -481,6 +460,22 @@ pub fn align_recording(
     Ok(timed(&a, words, &variants, duration, notes))
 }
 
+/// Consecutive phones of an aligner, consecutive silences (empty labels) joined into one,
+/// the last ending at the audio's end.
+fn gap_free(phones: impl Iterator<Item = AlignedPhone>, duration: f64) -> Vec<AlignedPhone> {
+    let mut out: Vec<AlignedPhone> = Vec::new();
+    for p in phones {
+        match out.last_mut() {
+            Some(prev) if p.label.is_empty() && prev.label.is_empty() => prev.end = p.end,
+            _ => out.push(p),
+        }
+    }
+    if let Some(last) = out.last_mut() {
+        last.end = duration;
+    }
+    out
+}
+
 fn timed(
     a: &Alignment,
     words: &[String],
@@ -489,29 +484,21 @@ fn timed(
     notes: Vec<String>,
 ) -> AlignedSpeech {
     let at = |f: usize| Alignment::boundary_seconds(f, a.frames, duration);
-    let mut phones: Vec<AlignedPhone> = Vec::new();
-    for p in &a.phones {
-        // the symbol of the pronunciation heard, with its stress
-        let label = p.word.map_or(String::new(), |w| {
-            variants[w.word][w.variant]
-                .split_whitespace()
-                .nth(w.position)
-                .unwrap_or("")
-                .to_string()
-        });
-        let (start, end) = (at(p.start), at(p.end));
-        // consecutive silences are one
-        if label.is_empty() {
-            if let Some(prev) = phones.last_mut().filter(|q| q.label.is_empty()) {
-                prev.end = end;
-                continue;
-            }
-        }
-        phones.push(AlignedPhone { start, end, label });
-    }
-    if let Some(last) = phones.last_mut() {
-        last.end = duration;
-    }
+    let phones = gap_free(
+        a.phones.iter().map(|p| AlignedPhone {
+            start: at(p.start),
+            end: at(p.end),
+            // the symbol of the pronunciation heard, with its stress; silences empty
+            label: p.word.map_or(String::new(), |w| {
+                variants[w.word][w.variant]
+                    .split_whitespace()
+                    .nth(w.position)
+                    .unwrap_or("")
+                    .to_string()
+            }),
+        }),
+        duration,
+    );
     let words = a
         .words
         .iter()

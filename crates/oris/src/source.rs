@@ -558,9 +558,20 @@ fn detect_language(words: &[Word], lexicon: &Lexicon) -> (String, String) {
 /// much even in one word), or, for Latin text of three words or more, when whatlang is
 /// reliable or fairly confident or under 70% of the words are English; English when unsure.
 pub fn identify_language(text: &str, lexicon: &Lexicon) -> (String, String) {
+    identify_language_from(text, lexicon, 0.8)
+}
+
+/// [`identify_language`], English from `english_at` of the words in the lexicon on (the
+/// aligner takes English from half: its acoustic model aligns English far better than the
+/// warp does).
+pub(crate) fn identify_language_from(
+    text: &str,
+    lexicon: &Lexicon,
+    english_at: f64,
+) -> (String, String) {
     let words: Vec<&str> = text.split_whitespace().collect();
     let coverage = lexicon.coverage(words.iter().copied());
-    if coverage >= 0.8 {
+    if coverage >= english_at {
         return (
             "en-US".into(),
             format!(
