@@ -33,6 +33,7 @@
 use std::collections::HashMap;
 use std::path::Path;
 
+use crate::model::bytes::Reader;
 use crate::model::{Mdef, ModelError};
 
 /// Where Debian's `pocketsphinx-en-us` package puts the en-us phone language model.
@@ -44,8 +45,7 @@ pub const TRIE_MAGIC: &[u8] = b"Trie Language Model";
 /// The longest n-grams this reader takes (sphinxbase's `NGRAM_MAX_ORDER`).
 pub const MAX_ORDER: usize = 5;
 
-/// Natural log of sphinx's log base (1.0001).
-const LN_BASE: f64 = 9.999_500_033_330_834e-5;
+use crate::model::LN_BASE;
 
 /// Bits of a quantised probability or backoff code.
 const QUANT_BITS: usize = 16;
@@ -67,40 +67,6 @@ pub struct PhoneLm {
     /// Each CI phone's word (fillers and phones the model lacks as `SIL`, as pocketsphinx's
     /// allphone search maps them); `u32::MAX` when neither is there.
     ci_word: Vec<u32>,
-}
-
-/// A bounds-checked cursor over the file.
-struct Cursor<'a> {
-    file: &'a Path,
-    data: &'a [u8],
-    pos: usize,
-}
-
-impl<'a> Cursor<'a> {
-    fn take(&mut self, n: usize, what: &str) -> Result<&'a [u8], ModelError> {
-        let left = self.data.len() - self.pos;
-        if n > left {
-            return Err(ModelError::Truncated {
-                file: self.file.to_path_buf(),
-                what: what.to_string(),
-                offset: self.pos,
-                needed: n,
-                available: left,
-            });
-        }
-        let s = &self.data[self.pos..self.pos + n];
-        self.pos += n;
-        Ok(s)
-    }
-    fn u32(&mut self, what: &str) -> Result<u32, ModelError> {
-        let b = self.take(4, what)?;
-        Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-    }
-    /// `n` records of `size` bytes, the total checked before it is computed.
-    fn records(&mut self, n: usize, size: usize, what: &str) -> Result<&'a [u8], ModelError> {
-        let bytes = n.saturating_mul(size);
-        self.take(bytes, what)
-    }
 }
 
 /// Bits needed for values up to `max` (sphinx's `bitarr_required_bits`).
@@ -156,11 +122,7 @@ impl Packed<'_> {
 impl PhoneLm {
     /// Reads the model in `path` for the CI phones of `mdef`.
     pub fn load(path: &Path, mdef: &Mdef) -> Result<PhoneLm, ModelError> {
-        let data = std::fs::read(path).map_err(|source| ModelError::Io {
-            file: path.to_path_buf(),
-            source,
-        })?;
-        PhoneLm::parse(path, &data, mdef)
+        PhoneLm::parse(path, &crate::model::read(path)?, mdef)
     }
 
     /// Reads Debian's en-us phone model ([`DEBIAN_PHONE_LM`]).
@@ -174,7 +136,7 @@ impl PhoneLm {
             file: file.to_path_buf(),
             reason,
         };
-        let mut c = Cursor { file, data, pos: 0 };
+        let mut c = Reader::new(file, data); // little-endian, as sphinxbase writes it
         let magic = c.take(TRIE_MAGIC.len(), "the header")?;
         if magic != TRIE_MAGIC {
             return Err(ModelError::BadMagic {
@@ -218,8 +180,8 @@ impl PhoneLm {
         let mut tables: Vec<(Vec<f32>, Vec<f32>)> = Vec::new();
         if order > 1 {
             c.u32("the quantiser's header")?;
-            let floats = |c: &mut Cursor, what: &str| -> Result<Vec<f32>, ModelError> {
-                let b = c.records(QUANT_BINS, 4, what)?;
+            let floats = |c: &mut Reader, what: &str| -> Result<Vec<f32>, ModelError> {
+                let b = c.take_array(QUANT_BINS, 4, what)?;
                 Ok(b.chunks_exact(4)
                     .map(|x| f32::from_le_bytes([x[0], x[1], x[2], x[3]]))
                     .collect())
@@ -234,7 +196,7 @@ impl PhoneLm {
         }
 
         // unigrams
-        let raw = c.records(n1 + 1, 12, "the unigrams")?;
+        let raw = c.take_array(n1 + 1, 12, "the unigrams")?;
         let mut unigrams = Vec::with_capacity(n1);
         let mut first_child = Vec::with_capacity(n1 + 1);
         for (w, r) in raw.chunks_exact(12).enumerate() {
@@ -272,10 +234,10 @@ impl PhoneLm {
         // the words
         let len = c.u32("the length of the words")? as usize;
         let text = c.take(len, "the words")?;
-        if c.pos != data.len() {
+        if c.remaining() != 0 {
             return Err(malformed(format!(
                 "{} bytes after the words",
-                data.len() - c.pos
+                c.remaining()
             )));
         }
         let Some((&0, body)) = text.split_last() else {

@@ -11,7 +11,7 @@
 //! that disagree give a [`ModelError`] naming the file, never a panic, and no count is trusted
 //! before the bytes it promises are there. Nothing here scores or aligns; [`crate::score`] does.
 
-mod bytes;
+pub(crate) mod bytes;
 mod gauden;
 mod mdef;
 mod s3;
@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 
 pub use gauden::Codebooks;
 pub use mdef::{Mdef, PhoneId, WordPosition};
-pub use sendump::{MixtureWeights, LOG_STEP, MAX_NEG_MIXW};
+pub use sendump::{MixtureWeights, LN_BASE, LOG_STEP, MAX_NEG_MIXW};
 pub use tmat::{Transition, N_EMIT_STATE, TRANSITION_FLOOR};
 
 /// Where Debian's `pocketsphinx-en-us` package puts the en-us model.
@@ -132,7 +132,8 @@ pub struct AcousticModel {
     pub noise_words: Vec<(String, String)>,
 }
 
-fn read(file: &Path) -> Result<Vec<u8>, ModelError> {
+/// The bytes of a model file, an I/O error naming it.
+pub(crate) fn read(file: &Path) -> Result<Vec<u8>, ModelError> {
     std::fs::read(file).map_err(|source| ModelError::Io {
         file: file.to_path_buf(),
         source,

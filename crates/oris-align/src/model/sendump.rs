@@ -16,9 +16,13 @@ use std::path::Path;
 use super::bytes::Reader;
 use super::ModelError;
 
+/// Natural log of sphinx's log base, ln(1.0001) (the phone language model's scores are in
+/// it too).
+pub const LN_BASE: f64 = 0.000_099_995_000_333_308_34;
+
 /// Natural log of one quantisation step of sphinx's 8-bit scores: `1024 * ln(1.0001)`
 /// (log base 1.0001, shifted right by `SENSCR_SHIFT` = 10 bits).
-pub const LOG_STEP: f64 = 1024.0 * 0.000_099_995_000_333_308_34;
+pub const LOG_STEP: f64 = 1024.0 * LN_BASE;
 
 /// The largest quantised weight the sendump writer produces (pocketsphinx's `MAX_NEG_MIXW`).
 pub const MAX_NEG_MIXW: u8 = 159;
