@@ -123,13 +123,13 @@ fn curves_in_every_mode_and_blend_are_pinned() {
     check(
         &got,
         &[
-            ("bobby coarticulated", "1b463010d6a23d32 3d173b7eddbdd923"),
-            ("bobby linear", "f391dc342aa8af69 5c83748b4425e226"),
-            ("bobby dynamic", "3271fc77ee41e942 f28405749c16169d"),
-            ("bobby weighted", "6c637d07f534ec1c 0f16bf1d60cfcb49"),
-            ("mary", "c1cf2b3f3d251cb7"),
-            ("librivox-0870", "0b2cf12bd50b3987"),
-            ("demo", "ba0dcfaef6cd6367"),
+            ("bobby coarticulated", "cd9fa24e177810f5 f69d22c1e8b0ad0e"),
+            ("bobby linear", "12fad3df46960c12 a979645e72dfb7c3"),
+            ("bobby dynamic", "48625553d9533c72 6f31cca67fd6c72b"),
+            ("bobby weighted", "623c7ce5c1dd940f 7f9b1608c2ae645c"),
+            ("mary", "8f4a60fc8f90d82c"),
+            ("librivox-0870", "23a4d25de844d352"),
+            ("demo", "faf46ca9c50175ae"),
         ],
     );
 }

@@ -91,10 +91,10 @@ fn prepared_face_has_the_parts_and_keeps_landmark_ids() {
     ] {
         assert!(face.parts.contains(&part), "{part:?} missing");
     }
-    // exactly the paper's 25 muscles plus the jaw, and the orbicularis oculi pair beyond it
+    // exactly the paper's 25 muscles plus the jaw, and beyond it the orbicularis oculi pair and the procerus
     assert_eq!(rig.muscle_count(), 25);
     assert_eq!(rig.linear.iter().filter(|m| !m.beyond_paper).count(), 24);
-    assert_eq!(rig.linear.iter().filter(|m| m.beyond_paper).count(), 2);
+    assert_eq!(rig.linear.iter().filter(|m| m.beyond_paper).count(), 3);
     assert_eq!(
         rig.controls
             .iter()

@@ -1,0 +1,137 @@
+//! Do the emotions read? Each of them at full intensity, rendered front on, is read by an
+//! expression classifier trained on photographs of people (face-api's FaceExpressionNet,
+//! run by tools/expression-check/classify.js on nine crops of the face; see that script).
+//! It needs node and that folder's packages: `.ci/run` installs them (`npm ci`) and sets
+//! ORIS_REQUIRE_NODE, so there a missing tool fails instead of skipping.
+//!
+//! The classifier knows seven classes (neutral, happy, sad, angry, fearful, disgusted,
+//! surprised): it has no contempt, and like most classifiers trained on FER-style photographs
+//! it hardly ever answers "disgusted" (see docs/expressions.md), so disgust is held to
+//! reading as a negative expression, not to its own class.
+
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::process::Command;
+
+fn repo(rel: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(rel)
+}
+
+fn classifier() -> bool {
+    let tools = repo("tools/expression-check");
+    let ok = Command::new("node")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success())
+        && tools.join("node_modules/@vladmandic/face-api").is_dir()
+        && tools.join("node_modules/@tensorflow/tfjs-backend-wasm").is_dir();
+    if !ok && std::env::var_os("ORIS_REQUIRE_NODE").is_some() {
+        panic!("node or the classifier's packages are missing and ORIS_REQUIRE_NODE is set (apt-get install nodejs npm; cd tools/expression-check && npm ci)");
+    }
+    if !ok {
+        eprintln!("SKIPPED: node and tools/expression-check/node_modules (npm ci) are needed");
+    }
+    ok
+}
+
+/// Each posture's mean class probabilities and the number of crops each class tops.
+type Reading = (BTreeMap<String, f64>, BTreeMap<String, u64>);
+
+fn read(postures: &[&str]) -> BTreeMap<String, Reading> {
+    let dir = tempfile::tempdir().unwrap();
+    let mut files = vec![];
+    for p in postures {
+        let file = dir.path().join(format!("{p}.png"));
+        let mut args = vec!["pose", "--size", "512x512", "-o"];
+        let f = file.display().to_string();
+        args.push(&f);
+        if *p != "neutral" {
+            args.extend(["-e", p]);
+        }
+        let o = Command::new(env!("CARGO_BIN_EXE_oris"))
+            .args(&args)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        files.push(f);
+    }
+    let o = Command::new("node")
+        .arg(repo("tools/expression-check/classify.js"))
+        .args(&files)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut out = BTreeMap::new();
+    for line in String::from_utf8_lossy(&o.stdout).lines() {
+        let v: Value = serde_json::from_str(line).unwrap();
+        assert_eq!(v["crops"], 9);
+        let name = PathBuf::from(v["file"].as_str().unwrap())
+            .file_stem()
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        let map = |k: &str| {
+            v[k].as_object()
+                .unwrap()
+                .iter()
+                .map(|(c, p)| (c.clone(), p.as_f64().unwrap()))
+                .collect::<BTreeMap<_, _>>()
+        };
+        let wins = map("wins").into_iter().map(|(c, n)| (c, n as u64)).collect();
+        out.insert(name, (map("mean"), wins));
+    }
+    assert_eq!(out.len(), postures.len());
+    out
+}
+
+fn top(mean: &BTreeMap<String, f64>) -> (&str, f64) {
+    mean.iter()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .map(|(c, p)| (c.as_str(), *p))
+        .unwrap()
+}
+
+#[test]
+fn every_emotion_at_full_intensity_reads_as_itself_to_a_classifier_trained_on_photographs() {
+    if !classifier() {
+        return;
+    }
+    let want = [
+        ("neutral", "neutral"),
+        ("happiness", "happy"),
+        ("sadness", "sad"),
+        ("anger", "angry"),
+        ("fear", "fearful"),
+        ("surprise", "surprised"),
+    ];
+    let mut postures: Vec<&str> = want.iter().map(|w| w.0).collect();
+    postures.push("disgust");
+    let got = read(&postures);
+    let mut report = String::new();
+    for (p, (mean, _)) in &got {
+        report += &format!("{p}: {mean:?}\n");
+    }
+    for (posture, class) in want {
+        let (mean, wins) = &got[posture];
+        let (best, p) = top(mean);
+        assert_eq!(best, class, "{posture} reads as {best} ({p:.2})\n{report}");
+        // ahead of the runner-up by a margin, and on most of the nine crops, not by luck
+        let second = mean
+            .iter()
+            .filter(|(c, _)| c.as_str() != class)
+            .map(|(_, p)| *p)
+            .fold(0.0, f64::max);
+        assert!(p >= 0.5 && p - second >= 0.2, "{posture}: {p:.2} against {second:.2}\n{report}");
+        assert!(wins[class] >= 5, "{posture} tops {} of 9 crops\n{report}", wins[class]);
+    }
+    // disgust: a negative expression, not neutral, happy or surprised
+    let (mean, _) = &got["disgust"];
+    let negative: f64 = ["angry", "fearful", "sad", "disgusted"]
+        .iter()
+        .map(|c| mean[*c])
+        .sum();
+    assert!(negative >= 0.9, "disgust {mean:?}");
+}
