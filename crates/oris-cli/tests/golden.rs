@@ -191,9 +191,9 @@ fn video_frames_png_frames_and_the_plot_are_pinned() {
     check(
         &got,
         &[
-            ("yuv stream", "b1e56972dbc8b262"),
+            ("yuv stream", "33ef5331be2240fd"),
             ("plot", "811aca6cb4240343"),
-            ("png frames", "78ea94e4edc5dc1d"),
+            ("png frames", "0f6772410e23eac9"),
         ],
     );
 }

@@ -2,8 +2,9 @@
 //!
 //! An eyelid turns about the horizontal axis through its eyeball's centre, so it slides over
 //! the eyeball. Each lid vertex has a weight (1 on the lid margin, falling smoothly over a
-//! band of elevation angle and toward the eye corners) and a closure angle (how far its
-//! margin must turn to meet the other lid at the same x). An upper lid value `a` in -1..1
+//! band of elevation angle that ends below the brow, and toward the eye corners) and a
+//! closure angle (how far its margin must turn to meet the other lid at the same x). An
+//! upper lid value `a` in -1..1
 //! turns the lid by `a * w * closure` when closing (-1 = shut) and `a * w * max_raise` when
 //! raising; a lower lid value in 0..1 raises the lower lid by `a * w * raise_fraction *
 //! closure`. The eyeball turns rigidly about its centre for gaze (yaw: toward the subject's
@@ -17,6 +18,7 @@ use crate::face::openings::Profile;
 use crate::face::Face;
 use crate::muscle::smoothstep;
 use glam::{Quat, Vec3};
+use oris_mesh::Material;
 
 /// Which lid of an eye.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -42,6 +44,68 @@ pub struct Eyelid {
     pub raise_fraction: f32,
 }
 
+/// How much of the room between the lid margin and the brow's lower edge the upper lid's
+/// band may take.
+const BROW_ROOM: f32 = 0.8;
+
+/// The lowest elevation of the brow above an eye, across x in bins: the upper lid's band
+/// ends below it, so that a blink or a raised lid does not drag the brow.
+struct BrowFloor {
+    x0: f32,
+    width: f32,
+    bins: Vec<f32>,
+}
+
+impl BrowFloor {
+    const BINS: usize = 16;
+
+    /// The brow vertices (of [`Material::Brow`] triangles) above the eye `eye` of `face`
+    /// within `range` of x; `None` in [`BrowFloor::floor`] when the face has no brows there.
+    fn of(
+        face: &Face,
+        eye: usize,
+        elevation: impl Fn(Vec3) -> f32,
+        range: (f32, f32),
+    ) -> BrowFloor {
+        let pos = &face.mesh.positions;
+        let centre = face.eyes[eye].centre;
+        let width = (range.1 - range.0) / Self::BINS as f32;
+        let mut bins = vec![f32::INFINITY; Self::BINS];
+        for (t, m) in face.mesh.triangles.iter().zip(&face.mesh.materials) {
+            if *m != Material::Brow {
+                continue;
+            }
+            for &i in t {
+                let p = pos[i as usize];
+                let b = ((p.x - range.0) / width).floor();
+                if p.y > centre.y && b >= 0.0 && (b as usize) < Self::BINS {
+                    let b = b as usize;
+                    bins[b] = bins[b].min(elevation(p));
+                }
+            }
+        }
+        BrowFloor {
+            x0: range.0,
+            width,
+            bins,
+        }
+    }
+
+    /// The brow's lowest elevation near `x` (its bin and the two beside it).
+    fn floor(&self, x: f32) -> Option<f32> {
+        let b = ((x - self.x0) / self.width).floor();
+        if !(b >= 0.0 && (b as usize) < Self::BINS) {
+            return None;
+        }
+        let b = b as usize;
+        let f = self.bins[b.saturating_sub(1)..(b + 2).min(Self::BINS)]
+            .iter()
+            .copied()
+            .fold(f32::INFINITY, f32::min);
+        f.is_finite().then_some(f)
+    }
+}
+
 /// Sparse per-vertex rotation data: (vertex, weight, closure angle).
 pub type LidWeights = Vec<(u32, f32, f32)>;
 
@@ -62,6 +126,7 @@ impl Eyelid {
         let half = 0.5 * (x1 - x0);
         let mid = 0.5 * (x0 + x1);
         let reach = 2.6 * eye.radius;
+        let brow = BrowFloor::of(face, self.eye, |p| elevation(c, p), (x0 - half, x1 + half));
         let mut out = Vec::new();
         let lower_chain: std::collections::HashSet<u32> =
             eye.opening.lower.iter().copied().collect();
@@ -80,11 +145,20 @@ impl Eyelid {
             let (m_up, m_low) = (upper.at(p.x), lower.at(p.x));
             let closure = (m_up - m_low).max(0.0);
             let v = i as u32;
-            let (beyond, own) = match self.lid {
-                Lid::Upper => (phi - m_up, !lower_chain.contains(&v)),
-                Lid::Lower => (m_low - phi, !upper_chain.contains(&v)),
+            let (beyond, own, band) = match self.lid {
+                Lid::Upper => {
+                    // the band ends below the brow: the lid's skin turns, the brow stays
+                    let room = brow
+                        .floor(p.x)
+                        .map_or(self.band, |f| BROW_ROOM * (f - m_up));
+                    (phi - m_up, !lower_chain.contains(&v), self.band.min(room))
+                }
+                Lid::Lower => (m_low - phi, !upper_chain.contains(&v), self.band),
             };
-            let w = (1.0 - smoothstep(0.0, self.band, beyond.max(0.0))) * lateral;
+            if band <= 0.0 {
+                continue;
+            }
+            let w = (1.0 - smoothstep(0.0, band, beyond.max(0.0))) * lateral;
             if own && beyond > -0.02 && w > 0.0 {
                 out.push((v, w, closure));
             }

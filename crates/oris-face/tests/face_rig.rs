@@ -535,3 +535,35 @@ fn the_jaw_turns_the_chin_but_not_a_full_heads_neck() {
         "{warning}"
     );
 }
+
+#[test]
+fn a_blink_moves_the_lid_but_not_the_brow_above_it() {
+    let (face, rig, field) = setup();
+    let rest = &face.mesh.positions;
+    // the vertices of the brow's triangles, left side (+x)
+    let mut brow: Vec<usize> = face
+        .mesh
+        .triangles
+        .iter()
+        .zip(&face.mesh.materials)
+        .filter(|(_, m)| **m == Material::Brow)
+        .flat_map(|(t, _)| t.iter().map(|&i| i as usize))
+        .filter(|&i| rest[i].x > 0.0)
+        .collect();
+    brow.sort_unstable();
+    brow.dedup();
+    assert!(brow.len() > 20, "{} brow vertices", brow.len());
+    for value in [-1.0, 1.0] {
+        let posed = field.evaluate(rig, &pose(rig, &[("upper_lid_left", value)]));
+        let most = brow
+            .iter()
+            .map(|&i| (posed[i] - rest[i]).length())
+            .fold(0.0, f32::max);
+        assert!(most < 1e-4, "lid {value}: a brow vertex moves {most}");
+        // while the lid margin travels
+        let margin = (posed[face.landmark("upper_lid_centre_left").unwrap() as usize]
+            - rest[face.landmark("upper_lid_centre_left").unwrap() as usize])
+            .length();
+        assert!(margin > 0.05, "lid {value}: the margin moves {margin}");
+    }
+}
