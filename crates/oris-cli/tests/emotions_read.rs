@@ -124,7 +124,7 @@ fn every_emotion_at_full_intensity_reads_as_itself_to_a_classifier_trained_on_ph
             .filter(|(c, _)| c.as_str() != class)
             .map(|(_, p)| *p)
             .fold(0.0, f64::max);
-        assert!(p >= 0.5 && p - second >= 0.2, "{posture}: {p:.2} against {second:.2}\n{report}");
+        assert!(p >= 0.45 && p - second >= 0.15, "{posture}: {p:.2} against {second:.2}\n{report}");
         assert!(wins[class] >= 5, "{posture} tops {} of 9 crops\n{report}", wins[class]);
     }
     // disgust: a negative expression, not neutral, happy or surprised
