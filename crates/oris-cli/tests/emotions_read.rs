@@ -27,7 +27,9 @@ fn classifier() -> bool {
         .output()
         .is_ok_and(|o| o.status.success())
         && tools.join("node_modules/@vladmandic/face-api").is_dir()
-        && tools.join("node_modules/@tensorflow/tfjs-backend-wasm").is_dir();
+        && tools
+            .join("node_modules/@tensorflow/tfjs-backend-wasm")
+            .is_dir();
     if !ok && std::env::var_os("ORIS_REQUIRE_NODE").is_some() {
         panic!("node or the classifier's packages are missing and ORIS_REQUIRE_NODE is set (apt-get install nodejs npm; cd tools/expression-check && npm ci)");
     }
@@ -80,7 +82,10 @@ fn read(postures: &[&str]) -> BTreeMap<String, Reading> {
                 .map(|(c, p)| (c.clone(), p.as_f64().unwrap()))
                 .collect::<BTreeMap<_, _>>()
         };
-        let wins = map("wins").into_iter().map(|(c, n)| (c, n as u64)).collect();
+        let wins = map("wins")
+            .into_iter()
+            .map(|(c, n)| (c, n as u64))
+            .collect();
         out.insert(name, (map("mean"), wins));
     }
     assert_eq!(out.len(), postures.len());
@@ -124,8 +129,15 @@ fn every_emotion_at_full_intensity_reads_as_itself_to_a_classifier_trained_on_ph
             .filter(|(c, _)| c.as_str() != class)
             .map(|(_, p)| *p)
             .fold(0.0, f64::max);
-        assert!(p >= 0.45 && p - second >= 0.15, "{posture}: {p:.2} against {second:.2}\n{report}");
-        assert!(wins[class] >= 5, "{posture} tops {} of 9 crops\n{report}", wins[class]);
+        assert!(
+            p >= 0.45 && p - second >= 0.15,
+            "{posture}: {p:.2} against {second:.2}\n{report}"
+        );
+        assert!(
+            wins[class] >= 5,
+            "{posture} tops {} of 9 crops\n{report}",
+            wins[class]
+        );
     }
     // disgust: a negative expression, not neutral, happy or surprised
     let (mean, _) = &got["disgust"];
