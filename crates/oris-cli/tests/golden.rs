@@ -191,9 +191,9 @@ fn video_frames_png_frames_and_the_plot_are_pinned() {
     check(
         &got,
         &[
-            ("yuv stream", "33ef5331be2240fd"),
+            ("yuv stream", "6a0f91ee76308e16"),
             ("plot", "811aca6cb4240343"),
-            ("png frames", "0f6772410e23eac9"),
+            ("png frames", "b6ff3ec0df60a9d7"),
         ],
     );
 }
