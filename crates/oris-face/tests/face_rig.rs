@@ -567,3 +567,58 @@ fn a_blink_moves_the_lid_but_not_the_brow_above_it() {
         assert!(margin > 0.05, "lid {value}: the margin moves {margin}");
     }
 }
+
+/// The left brow's outline: the edges with a brow triangle on one side only, walked as a
+/// loop, as x, y points of the rest face.
+fn brow_outline(face: &Face) -> Vec<glam::Vec2> {
+    let pos = &face.mesh.positions;
+    let mut count = std::collections::HashMap::new();
+    for (t, m) in face.mesh.triangles.iter().zip(&face.mesh.materials) {
+        if *m == Material::Brow && pos[t[0] as usize].x > 0.0 {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                *count.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+            }
+        }
+    }
+    let mut next = std::collections::HashMap::<u32, Vec<u32>>::new();
+    for (&(a, b), &n) in &count {
+        if n == 1 {
+            next.entry(a).or_default().push(b);
+            next.entry(b).or_default().push(a);
+        }
+    }
+    let start = *next.keys().min().unwrap();
+    let (mut loop_, mut prev, mut at) = (vec![start], u32::MAX, start);
+    loop {
+        let n = next[&at].iter().copied().find(|&v| v != prev).unwrap();
+        if n == start {
+            break;
+        }
+        loop_.push(n);
+        (prev, at) = (at, n);
+        assert!(loop_.len() <= next.len(), "the outline is not one loop");
+    }
+    loop_.iter().map(|&v| pos[v as usize].truncate()).collect()
+}
+
+#[test]
+fn the_brows_edge_is_a_smooth_curve_not_the_triangles_saw_teeth() {
+    let (face, _, _) = setup();
+    let o = brow_outline(face);
+    assert!(o.len() > 30, "{} outline vertices", o.len());
+    // total absolute turning along the loop: 2 pi for a convex curve, a little more for
+    // the brow's gentle concavities; every saw tooth adds about 2 x 90 degrees
+    let n = o.len();
+    let turning: f32 = (0..n)
+        .map(|i| {
+            let (a, b, c) = (o[(i + n - 1) % n], o[i], o[(i + 1) % n]);
+            (b - a).angle_to(c - b).abs()
+        })
+        .sum();
+    assert!(
+        turning < 3.0 * std::f32::consts::PI,
+        "turning {:.1} pi over {n} vertices",
+        turning / std::f32::consts::PI
+    );
+}
