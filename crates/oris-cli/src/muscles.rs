@@ -27,6 +27,9 @@ pub fn run(a: MusclesArgs) -> Result<()> {
         paper_linear,
         if beyond.is_empty() { String::new() } else { format!("{} (linear*), ", beyond.join(", ")) }
     );
+    for b in &rig.bones {
+        outln!("bone (beyond the paper): {}: {}\n", b.name, b.does);
+    }
     outln!(
         "{:<46} {:<10} {:<6} {:>6} {:>5}  does",
         "control",

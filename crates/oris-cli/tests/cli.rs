@@ -143,6 +143,7 @@ fn muscles_lists_the_25_muscles_and_the_jaw() {
     assert!(
         text.contains("levator_labii_superioris_right") && text.contains("raises the upper lip")
     );
+    assert!(text.contains("bone (beyond the paper): brow_ridge: the supraorbital ridge"));
 }
 
 #[test]

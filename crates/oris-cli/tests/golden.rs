@@ -125,8 +125,8 @@ fn curves_in_every_mode_and_blend_are_pinned() {
         &[
             ("bobby coarticulated", "cd9fa24e177810f5 f69d22c1e8b0ad0e"),
             ("bobby linear", "12fad3df46960c12 a979645e72dfb7c3"),
-            ("bobby dynamic", "48625553d9533c72 6f31cca67fd6c72b"),
-            ("bobby weighted", "623c7ce5c1dd940f 7f9b1608c2ae645c"),
+            ("bobby dynamic", "dd0dea5659d4ad0e fafcba1f5f7c57ab"),
+            ("bobby weighted", "78780dd28ac9f09b 8fe2815df966493c"),
             ("mary", "8f4a60fc8f90d82c"),
             ("librivox-0870", "23a4d25de844d352"),
             ("demo", "faf46ca9c50175ae"),
@@ -191,7 +191,7 @@ fn video_frames_png_frames_and_the_plot_are_pinned() {
     check(
         &got,
         &[
-            ("yuv stream", "6a0f91ee76308e16"),
+            ("yuv stream", "35b35f75686c4873"),
             ("plot", "811aca6cb4240343"),
             ("png frames", "b6ff3ec0df60a9d7"),
         ],

@@ -3,7 +3,8 @@
 //! Data flows one way through this crate: a triangle mesh ([`oris_mesh::TriMesh`]) with a
 //! face description ([`description`]: named landmarks, openings) is prepared into a speaking
 //! face ([`face`]); a rig file ([`rig`]) places the muscles ([`muscle`]), the jaw ([`jaw`]),
-//! the eyelids and eyeballs ([`eye`]) and the tongue ([`tongue`]) by landmark name; a
+//! the eyelids and eyeballs ([`eye`]), the tongue ([`tongue`]) and the bone the skin slides
+//! over ([`bone`]) by landmark name; a
 //! [`pose`] (one value per control) is evaluated into deformed vertex positions, which
 //! [`measure`] reads back as face-relative features. This crate knows no phonemes, images,
 //! files on disk or the command line.
@@ -11,6 +12,7 @@
 #![warn(missing_docs)]
 
 pub mod basis;
+pub mod bone;
 pub mod curve;
 pub mod datafile;
 pub mod description;

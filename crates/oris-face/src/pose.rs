@@ -3,13 +3,15 @@
 //! Contract: a [`Pose`] holds one value per rig control; [`Pose::set`] checks names and
 //! ranges. Evaluation follows Edge & Maddock 2.1.3: every function's displacement is taken
 //! from the rest pose, each contraction clamped to its muscle's limit, and the displacements
-//! summed (so the result does not depend on the order of the muscles). Two paths give the
+//! summed (so the result does not depend on the order of the muscles); beyond the paper, each
+//! muscle's pull into the head is taken off where the skin lies over bone ([`crate::bone`]). Two paths give the
 //! same positions: [`evaluate_direct`] runs every muscle formula on every vertex (the
 //! reference), [`PoseField`] precomputes each muscle's displacement field once per face,
 //! exploiting that it is linear in the contraction, and evaluates a pose as a sparse sum;
 //! the jaw, eyelids and eyeballs are rotations and stay exact per pose. It knows no
 //! phonemes, timelines or renderer: it takes a face, a rig and values, and gives positions.
 
+use crate::bone::Slide;
 use crate::eye::{elevation_rotation, gaze_rotation, Eyelid};
 use crate::face::{Face, Part};
 use crate::rig::{ControlKind, Rig};
@@ -153,6 +155,7 @@ fn lid_displacement(lid: &Eyelid, a: f32, w: f32, closure: f32, rel: Vec3) -> Ve
 pub fn evaluate_direct(face: &Face, rig: &Rig, pose: &Pose) -> Vec<Vec3> {
     let rest = &face.mesh.positions;
     let d = drive(rig, pose);
+    let slide = Slide::of(face, &rig.bones);
     let mut disp = vec![Vec3::ZERO; rest.len()];
     for (i, p) in rest.iter().enumerate() {
         if face.parts[i] != Part::Skin {
@@ -161,11 +164,11 @@ pub fn evaluate_direct(face: &Face, rig: &Rig, pose: &Pose) -> Vec<Vec3> {
         let s = face.lip_side[i];
         for (m, &k) in rig.linear.iter().zip(&d.linear) {
             if k > 0.0 && m.lips.admits(s) {
-                disp[i] += m.muscle.displacement(*p, k);
+                disp[i] += slide.apply(i, m.muscle.displacement(*p, k));
             }
         }
         if d.sphincter > 0.0 {
-            disp[i] += rig.sphincter.displacement(*p, d.sphincter);
+            disp[i] += slide.apply(i, rig.sphincter.displacement(*p, d.sphincter));
         }
     }
     for f in &face.followers {
@@ -283,20 +286,23 @@ pub struct PoseField {
 impl PoseField {
     /// Precompute every field of `rig` on `face`.
     pub fn new(face: &Face, rig: &Rig) -> PoseField {
+        let slide = Slide::of(face, &rig.bones);
         let linear = rig
             .linear
             .iter()
             .map(|m| {
                 Field::build(face, |i, p| {
                     if m.lips.admits(face.lip_side[i]) {
-                        m.muscle.displacement(p, 1.0)
+                        slide.apply(i, m.muscle.displacement(p, 1.0))
                     } else {
                         Vec3::ZERO
                     }
                 })
             })
             .collect();
-        let sphincter = Field::build(face, |_, p| rig.sphincter.displacement(p, 1.0));
+        let sphincter = Field::build(face, |i, p| {
+            slide.apply(i, rig.sphincter.displacement(p, 1.0))
+        });
         let tongue = rig
             .tongue
             .iter()

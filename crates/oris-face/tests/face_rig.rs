@@ -447,6 +447,28 @@ fn bad_rigs_and_poses_are_named() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("zone_deg must be a positive number"), "{e}");
+    // a bone with no reach, or along a landmark the face lacks
+    for (from, to, want) in [
+        (
+            "reach = 1.0",
+            "reach = 0",
+            "reach must be a positive number",
+        ),
+        (
+            "\"glabella\", \"brow_inner_low_left\"",
+            "\"glabela\", \"brow_inner_low_left\"",
+            "along[3]: unknown landmark 'glabela'",
+        ),
+    ] {
+        let bad = DEFAULT_RIG.replacen(from, to, 1);
+        assert_ne!(bad, DEFAULT_RIG, "{from}");
+        let e = RigSpec::parse(&bad, "bone.toml")
+            .unwrap()
+            .bind(face, "bone.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("brow_ridge") && e.contains(want), "{e}");
+    }
     let mut p = Pose::neutral(rig);
     let e = p
         .set(rig, "zygomatic_major_lft", 0.5)
@@ -621,4 +643,44 @@ fn the_brows_edge_is_a_smooth_curve_not_the_triangles_saw_teeth() {
         "turning {:.1} pi over {n} vertices",
         turning / std::f32::consts::PI
     );
+}
+
+#[test]
+fn raised_or_lowered_brows_slide_over_the_brow_ridge_instead_of_sinking() {
+    let (face, rig, field) = setup();
+    let rest = &face.mesh.positions;
+    let normals = face.mesh.vertex_normals(rest);
+    let slide = oris_face::bone::Slide::of(face, &rig.bones);
+    let eye_y = face.landmark_position("upper_lid_centre_left").unwrap().y;
+    let sets: [&[(&str, f32)]; 3] = [
+        &[("frontalis_inner_left", 1.0), ("frontalis_outer_left", 1.0)],
+        &[("corrugator_supercilii_left", 1.0), ("procerus", 1.0)],
+        &[
+            ("frontalis_inner_left", 1.0),
+            ("corrugator_supercilii_left", 0.6),
+        ],
+    ];
+    for set in sets {
+        let posed = field.evaluate(rig, &pose(rig, set));
+        let (mut on_bone, mut near) = (0.0f32, 0.0f32);
+        for i in 0..rest.len() {
+            let inward = (posed[i] - rest[i]).dot(normals[i]);
+            if slide.weight(i) == 1.0 {
+                on_bone = on_bone.min(inward);
+            } else if rest[i].y > eye_y + 0.3 && face.parts[i] == Part::Skin {
+                near = near.min(inward);
+            }
+        }
+        // over the bone no muscle pulls the skin in; around it, far less than the 6.6 mm of
+        // raised brows without the bone
+        assert!(on_bone > -1e-5, "{set:?}: {on_bone} into the bone");
+        assert!(near > -0.25, "{set:?}: {near} in beside the bone");
+        // and the brow still moves as much: the insertion's travel is along the skin
+    }
+    // the brow still rises and falls by its muscles
+    let up = field.evaluate(rig, &pose(rig, sets[0]));
+    let down = field.evaluate(rig, &pose(rig, sets[1]));
+    let i = face.landmark("brow_mid_left").unwrap() as usize;
+    assert!(up[i].y - rest[i].y > 0.4, "{}", up[i].y - rest[i].y);
+    assert!(down[i].y - rest[i].y < -0.2, "{}", down[i].y - rest[i].y);
 }

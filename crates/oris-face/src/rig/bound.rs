@@ -9,9 +9,10 @@
 
 use super::spec::{is_left, mirror_name};
 use super::{
-    EyelidSpec, GazeSpec, JawSpec, LinearSpec, PointSpec, RigError, RigSpec, SphincterSpec,
-    TongueSpec, DEFAULT_RIG,
+    BoneSpec, EyelidSpec, GazeSpec, JawSpec, LinearSpec, PointSpec, RigError, RigSpec,
+    SphincterSpec, TongueSpec, DEFAULT_RIG,
 };
+use crate::bone::Bone;
 use crate::eye::{Eyelid, Lid};
 use crate::face::Face;
 use crate::jaw::Jaw;
@@ -86,6 +87,8 @@ pub struct Rig {
     pub max_yaw: f32,
     /// Gaze pitch at `gaze_pitch` = 1, radians.
     pub max_pitch: f32,
+    /// The bones the skin slides over (not controls: they do not move).
+    pub bones: Vec<Bone>,
 }
 
 impl Rig {
@@ -121,6 +124,11 @@ impl RigSpec {
         let eyelids = b.eyelids(&self.eyelid)?;
         let tongue = b.tongue(&self.tongue)?;
         let (max_yaw, max_pitch) = b.gaze(&self.gaze)?;
+        let bones = self
+            .bone
+            .iter()
+            .map(|s| b.bone(s))
+            .collect::<Result<_, _>>()?;
         Ok(Rig {
             controls: b.controls,
             linear,
@@ -130,6 +138,7 @@ impl RigSpec {
             tongue,
             max_yaw,
             max_pitch,
+            bones,
         })
     }
 }
@@ -374,6 +383,26 @@ impl Binder<'_> {
             ));
         }
         Ok(())
+    }
+
+    /// Binds a bone: its points placed, its reach scaled.
+    fn bone(&self, s: &BoneSpec) -> Result<Bone, RigError> {
+        self.positive(&s.name, "reach", s.reach)?;
+        if s.along.is_empty() {
+            return Err(self.invalid(&s.name, "`along` needs at least one point".into()));
+        }
+        let along = s
+            .along
+            .iter()
+            .enumerate()
+            .map(|(i, p)| self.point(&s.name, &format!("along[{i}]"), p))
+            .collect::<Result<_, _>>()?;
+        Ok(Bone {
+            name: s.name.clone(),
+            along,
+            reach: s.reach * self.face.scale,
+            does: s.does.clone(),
+        })
     }
 
     /// Binds the jaw: its pivot placed, turning about x, its bands scaled.

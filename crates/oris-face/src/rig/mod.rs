@@ -18,7 +18,8 @@ mod spec;
 pub use crate::datafile::{toml_message, DataFileError as RigError};
 pub use bound::{BoundLinear, Control, ControlKind, Rig};
 pub use spec::{
-    EyelidSpec, GazeSpec, JawSpec, LinearSpec, PointSpec, RigSpec, SphincterSpec, TongueSpec,
+    BoneSpec, EyelidSpec, GazeSpec, JawSpec, LinearSpec, PointSpec, RigSpec, SphincterSpec,
+    TongueSpec,
 };
 
 /// The default face's rig file (`assets/rigs/default.toml`), embedded.

@@ -174,6 +174,22 @@ pub struct GazeSpec {
     pub max_pitch_deg: f32,
 }
 
+/// A bone under the skin (`[[bone]]`): the skin within its reach slides over it instead of
+/// being pulled into the head.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoneSpec {
+    /// The bone's name.
+    pub name: String,
+    /// The points it runs along, in order (at least one).
+    pub along: Vec<PointSpec>,
+    /// Distance from that line within which the skin slides fully, reference cm; the effect
+    /// fades to nothing at twice this.
+    pub reach: f32,
+    /// What the bone is, in words.
+    pub does: String,
+}
+
 /// A whole rig file as written: every control placed by landmark names.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -192,6 +208,9 @@ pub struct RigSpec {
     /// The tongue controls (none when absent).
     #[serde(default)]
     pub tongue: Vec<TongueSpec>,
+    /// The bones under the skin (none when absent).
+    #[serde(default)]
+    pub bone: Vec<BoneSpec>,
 }
 
 fn jaw_reach() -> f32 {
