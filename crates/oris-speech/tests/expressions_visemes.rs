@@ -19,6 +19,17 @@ struct World {
     keep: KeepRules,
 }
 
+/// Every emotion of the embedded set: speech must stay intact under each.
+const EMOTIONS: [&str; 7] = [
+    "happiness",
+    "sadness",
+    "surprise",
+    "fear",
+    "anger",
+    "disgust",
+    "contempt",
+];
+
 fn world() -> &'static World {
     static W: OnceLock<World> = OnceLock::new();
     W.get_or_init(|| {
@@ -117,11 +128,11 @@ fn vowels_open_in_order_and_rounded_ones_protrude() {
 }
 
 #[test]
-fn bilabials_close_even_under_surprise_and_happiness() {
+fn bilabials_close_under_every_emotion() {
     let w = world();
     for code in ["p", "b", "m"] {
         assert_eq!(viseme(code).lip_opening, 0.0, "/{code}/ closes");
-        for emotion in ["surprise", "happiness", "fear"] {
+        for emotion in EMOTIONS {
             let aware = m_pose(&blended(emotion, code, BlendMode::SpeechAware));
             assert_eq!(
                 aware.lip_opening, 0.0,
@@ -144,23 +155,22 @@ fn bilabials_close_even_under_surprise_and_happiness() {
 fn labiodentals_put_the_lower_lip_at_the_upper_teeth() {
     let w = world();
     for code in ["f", "v"] {
-        for pose in [
-            w.v.get(code).unwrap().at(0.0).to_pose(&w.rig),
-            blended("surprise", code, BlendMode::SpeechAware),
-            blended("happiness", code, BlendMode::SpeechAware),
-        ] {
+        let alone = ("no emotion", w.v.get(code).unwrap().at(0.0).to_pose(&w.rig));
+        let under = EMOTIONS.map(|e| (e, blended(e, code, BlendMode::SpeechAware)));
+        for (emotion, pose) in std::iter::once(alone).chain(under) {
             let m = m_pose(&pose);
-            let d = m.lower_lip_to_upper_teeth * w.face.height; // back to face units (cm)
-                                                                // the incisal edge rests on the lower lip: the lip's edge at most 2 mm below it
-                                                                // and at most 5 mm above it (the lip's front band), just in front of the teeth
+            // back to face units (cm): the incisal edge rests on the lower lip, the lip's edge
+            // at most 2 mm below it and at most 5 mm above it (the lip's front band), just in
+            // front of the teeth
+            let d = m.lower_lip_to_upper_teeth * w.face.height;
             assert!(
                 d.y > -0.2 && d.y < 0.5,
-                "/{code}/: lower lip edge {:.3} cm from the incisal edge height",
+                "/{code}/ ({emotion}): lower lip edge {:.3} cm from the incisal edge height",
                 d.y
             );
             assert!(
                 d.z > -0.1 && d.z < 0.45,
-                "/{code}/: lower lip {:.3} cm in front of the upper teeth",
+                "/{code}/ ({emotion}): lower lip {:.3} cm in front of the upper teeth",
                 d.z
             );
         }
@@ -171,21 +181,24 @@ fn labiodentals_put_the_lower_lip_at_the_upper_teeth() {
 }
 
 #[test]
-fn dentals_show_the_tongue_between_the_teeth_and_l_raises_the_tip() {
+fn dentals_show_the_tongue_between_the_teeth_under_every_emotion_and_l_raises_the_tip() {
     let w = world();
     for code in ["th", "dh"] {
-        let m = viseme(code);
-        let tip = m.tongue_tip * w.face.height;
-        assert!(
-            tip.z > 0.0,
-            "/{code}/: the tongue tip passes the upper incisors ({:.3} cm)",
-            tip.z
-        );
-        assert!(
-            tip.y < 0.05,
-            "/{code}/: below the upper incisal edge ({:.3})",
-            tip.y
-        );
+        let alone = ("no emotion", viseme(code));
+        let under = EMOTIONS.map(|e| (e, m_pose(&blended(e, code, BlendMode::SpeechAware))));
+        for (emotion, m) in std::iter::once(alone).chain(under) {
+            let tip = m.tongue_tip * w.face.height;
+            assert!(
+                tip.z > 0.0,
+                "/{code}/ ({emotion}): the tongue tip passes the upper incisors ({:.3} cm)",
+                tip.z
+            );
+            assert!(
+                tip.y < 0.05,
+                "/{code}/ ({emotion}): below the upper incisal edge ({:.3})",
+                tip.y
+            );
+        }
     }
     let l = viseme("l").tongue_tip * w.face.height;
     let rest = viseme("_").tongue_tip * w.face.height;
