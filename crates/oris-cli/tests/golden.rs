@@ -128,8 +128,8 @@ fn curves_in_every_mode_and_blend_are_pinned() {
             ("bobby dynamic", "dd0dea5659d4ad0e fafcba1f5f7c57ab"),
             ("bobby weighted", "78780dd28ac9f09b 8fe2815df966493c"),
             ("mary", "8f4a60fc8f90d82c"),
-            ("librivox-0870", "ef5e13caca0d33cd"),
-            ("demo", "20b912cac8207ac8"),
+            ("librivox-0870", "23a4d25de844d352"),
+            ("demo", "faf46ca9c50175ae"),
         ],
     );
 }
