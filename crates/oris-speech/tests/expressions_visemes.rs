@@ -19,16 +19,18 @@ struct World {
     keep: KeepRules,
 }
 
-/// Every emotion of the embedded set: speech must stay intact under each.
-const EMOTIONS: [&str; 7] = [
-    "happiness",
-    "sadness",
-    "surprise",
-    "fear",
-    "anger",
-    "disgust",
-    "contempt",
-];
+/// Every emotion of the embedded set but neutral: speech must stay intact under each.
+fn emotions() -> Vec<&'static str> {
+    let names: Vec<&str> = world()
+        .x
+        .emotions
+        .keys()
+        .map(|n| n.as_str())
+        .filter(|n| *n != "neutral")
+        .collect();
+    assert!(names.len() >= 7, "{names:?}");
+    names
+}
 
 fn world() -> &'static World {
     static W: OnceLock<World> = OnceLock::new();
@@ -132,7 +134,7 @@ fn bilabials_close_under_every_emotion() {
     let w = world();
     for code in ["p", "b", "m"] {
         assert_eq!(viseme(code).lip_opening, 0.0, "/{code}/ closes");
-        for emotion in EMOTIONS {
+        for emotion in emotions() {
             let aware = m_pose(&blended(emotion, code, BlendMode::SpeechAware));
             assert_eq!(
                 aware.lip_opening, 0.0,
@@ -156,7 +158,9 @@ fn labiodentals_put_the_lower_lip_at_the_upper_teeth() {
     let w = world();
     for code in ["f", "v"] {
         let alone = ("no emotion", w.v.get(code).unwrap().at(0.0).to_pose(&w.rig));
-        let under = EMOTIONS.map(|e| (e, blended(e, code, BlendMode::SpeechAware)));
+        let under = emotions()
+            .into_iter()
+            .map(|e| (e, blended(e, code, BlendMode::SpeechAware)));
         for (emotion, pose) in std::iter::once(alone).chain(under) {
             let m = m_pose(&pose);
             // back to face units (cm): the incisal edge rests on the lower lip, the lip's edge
@@ -185,7 +189,9 @@ fn dentals_show_the_tongue_between_the_teeth_under_every_emotion_and_l_raises_th
     let w = world();
     for code in ["th", "dh"] {
         let alone = ("no emotion", viseme(code));
-        let under = EMOTIONS.map(|e| (e, m_pose(&blended(e, code, BlendMode::SpeechAware))));
+        let under = emotions()
+            .into_iter()
+            .map(|e| (e, m_pose(&blended(e, code, BlendMode::SpeechAware))));
         for (emotion, m) in std::iter::once(alone).chain(under) {
             let tip = m.tongue_tip * w.face.height;
             assert!(
