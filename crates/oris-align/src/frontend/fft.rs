@@ -9,7 +9,8 @@ use std::f64::consts::PI;
 #[derive(Clone, Debug)]
 pub(crate) struct PowerSpectrum {
     n: usize,
-    /// exp(-2 pi i k / (n/2)) for k < n/4: the half-size complex FFT's twiddles.
+    /// The half-size complex FFT's twiddles, exp(-2 pi i k / (n/2)), stage by stage: the
+    /// stage of butterflies `m` apart uses those of k = j n/(4m) for j < m, at `m - 1..2m - 1`.
     twiddle: Vec<(f64, f64)>,
     /// exp(-2 pi i k / n) for k <= n/2: the split step's twiddles.
     split: Vec<(f64, f64)>,
@@ -25,12 +26,18 @@ impl PowerSpectrum {
             "FFT size {n} is not a power of two >= 4"
         );
         let h = n / 2;
-        let twiddle = (0..h / 2)
+        let once: Vec<(f64, f64)> = (0..h / 2)
             .map(|k| {
                 let a = -2.0 * PI * k as f64 / h as f64;
                 (a.cos(), a.sin())
             })
             .collect();
+        let mut twiddle = Vec::with_capacity(h);
+        let mut half = 1;
+        while half < h {
+            twiddle.extend(once.iter().step_by(h / (2 * half)).take(half));
+            half *= 2;
+        }
         let split = (0..=h)
             .map(|k| {
                 let a = -2.0 * PI * k as f64 / n as f64;
@@ -62,39 +69,39 @@ impl PowerSpectrum {
         let h = n / 2;
         debug_assert_eq!(x.len(), n);
         debug_assert_eq!(out.len(), h + 1);
-        work.clear();
+        // (every point is written by the permutation: only the length matters)
         work.resize(h, (0.0, 0.0));
-        for (i, &r) in self.reverse.iter().enumerate() {
-            work[r] = (x[2 * i], x[2 * i + 1]);
+        for (&r, pair) in self.reverse.iter().zip(x.chunks_exact(2)) {
+            work[r] = (pair[0], pair[1]);
         }
-        // Iterative radix-2 butterflies over the h packed points.
+        // Iterative radix-2 butterflies over the h packed points (slices rather than
+        // indices, so that no bound is checked in the loop; the arithmetic is the same).
         let mut len = 2;
         while len <= h {
             let half = len / 2;
-            let step = h / len;
-            for start in (0..h).step_by(len) {
-                for k in 0..half {
-                    let (wr, wi) = self.twiddle[k * step];
-                    let (br, bi) = work[start + k + half];
+            let twiddles = &self.twiddle[half - 1..len - 1];
+            for group in work.chunks_exact_mut(len) {
+                let (low, high) = group.split_at_mut(half);
+                for ((a, b), &(wr, wi)) in low.iter_mut().zip(high.iter_mut()).zip(twiddles) {
+                    let (br, bi) = *b;
                     let tr = br * wr - bi * wi;
                     let ti = br * wi + bi * wr;
-                    let (ar, ai) = work[start + k];
-                    work[start + k] = (ar + tr, ai + ti);
-                    work[start + k + half] = (ar - tr, ai - ti);
+                    let (ar, ai) = *a;
+                    *a = (ar + tr, ai + ti);
+                    *b = (ar - tr, ai - ti);
                 }
             }
             len *= 2;
         }
         // Split: X[k] = E[k] + W^k O[k], E = (Z[k] + conj Z[h-k]) / 2, O = (Z[k] - conj Z[h-k]) / 2i.
-        for k in 0..=h {
-            let (zr, zi) = work[k % h];
-            let (cr, ci) = work[(h - k) % h];
+        for (k, (o, &(wr, wi))) in out.iter_mut().zip(&self.split).enumerate() {
+            let (zr, zi) = work[if k == h { 0 } else { k }];
+            let (cr, ci) = work[if k == 0 { 0 } else { h - k }];
             let (er, ei) = (0.5 * (zr + cr), 0.5 * (zi - ci));
             let (or, oi) = (0.5 * (zi + ci), -0.5 * (zr - cr));
-            let (wr, wi) = self.split[k];
             let xr = er + or * wr - oi * wi;
             let xi = ei + or * wi + oi * wr;
-            out[k] = xr * xr + xi * xi;
+            *o = xr * xr + xi * xi;
         }
     }
 }
