@@ -27,8 +27,12 @@ impl Renderer {
         down.clear();
         down.resize(words * vrows, 0);
         let topo = &self.topo;
+        // (The background, NONE, is past the end of `topo`: one test for both.)
         let disc = |a: u32, b: u32| -> bool {
-            a == NONE || b == NONE || !topo[a as usize].continuous(&topo[b as usize])
+            match (topo.get(a as usize), topo.get(b as usize)) {
+                (Some(p), Some(q)) => !p.continuous(q),
+                _ => true,
+            }
         };
         let ids = &self.ids;
         let row_of = |r: usize| &ids[r * wu..][..wu];
@@ -136,7 +140,17 @@ impl Renderer {
     /// shared by two triangles still belongs to exactly one.
     #[inline(never)]
     pub(super) fn subsample_band(&mut self, band: &Band, count: usize) {
-        let s = band.s as usize;
+        // The common sample counts as constants, so the loops over samples unroll.
+        match band.s {
+            2 => self.subsample(band, count, 2),
+            3 => self.subsample(band, count, 3),
+            4 => self.subsample(band, count, 4),
+            s => self.subsample(band, count, s as usize),
+        }
+    }
+
+    #[inline(always)]
+    fn subsample(&mut self, band: &Band, count: usize, s: usize) {
         let s2 = s * s;
         let (y0, y1, wu, words) = (band.y0, band.y1, band.w, self.words);
         self.sub_ids.clear();
@@ -299,15 +313,11 @@ fn bit_range(lo: usize, hi: usize) -> u64 {
 #[inline(always)]
 fn window(row: &[u64], lo: usize, hi: usize) -> u64 {
     let (w, b) = (lo / 64, lo % 64);
-    let mut bits = row[w] >> b;
-    if b != 0 && w + 1 < row.len() {
-        bits |= row[w + 1] << (64 - b);
-    }
-    let n = hi - lo + 1;
-    if n < 64 {
-        bits &= (1u64 << n) - 1;
-    }
-    bits
+    // Branch-free: the next word shifted in by 64 - b (nothing when b is 0), and the
+    // `hi - lo + 1` low bits kept.
+    let next = row.get(w + 1).copied().unwrap_or(0);
+    let bits = (row[w] >> b) | ((next << 1) << (63 - b));
+    bits & (u64::MAX >> (63 - (hi - lo)))
 }
 
 /// Edge k of `t` (from vertex k+1 to k+2): its direction `ex`, `ey`, start `ax`, `ay`
@@ -315,6 +325,7 @@ fn window(row: &[u64], lo: usize, hi: usize) -> u64 {
 /// `s x s` samples of a pixel relative to the corner value (in closed form; see
 /// `prepare_samples`), bias included.
 #[allow(clippy::type_complexity)]
+#[inline(always)]
 fn edge_setup(t: &RTri, s: usize) -> ([i64; 3], [i64; 3], [i64; 3], [i64; 3], [i64; 3]) {
     let (ka, kb) = ([1usize, 2, 0], [2usize, 0, 1]);
     let (fx, fy) = (t.fx.map(i64::from), t.fy.map(i64::from));
@@ -334,9 +345,11 @@ fn edge_setup(t: &RTri, s: usize) -> ([i64; 3], [i64; 3], [i64; 3], [i64; 3], [i
 /// Per-triangle sample offsets for `subsample_band`: for edge k and sample (i, j) (index
 /// `j * s + i`), the fine-grid edge function is `s^2 * E_k(corner) + off[k * s^2 + ..]`
 /// (including the tie-rule bias); the 1/depth at the sample is `d(corner) + doff[..]`.
+#[inline(always)]
 fn prepare_samples(t: &RTri, s: usize, offs: &[f32; 16], off: &mut [i64], doff: &mut [f32]) {
     let s2 = s * s;
     let si = s as i64;
+    let (off, doff) = (&mut off[..3 * s2], &mut doff[..s2]);
     for k in 0..3 {
         let (a, c) = ((k + 1) % 3, (k + 2) % 3);
         let (ex, ey) = (

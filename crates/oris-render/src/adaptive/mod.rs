@@ -181,6 +181,9 @@ struct Band {
 #[derive(Default)]
 pub struct Renderer {
     verts: Vec<PVert>,
+    /// Camera-space positions and the sums of their face normals, as vectors.
+    cam: Vec<Vec3A>,
+    normals: Vec<Vec3A>,
     rtris: Vec<RTri>,
     stris: Vec<STri>,
     topo: Vec<Topo>,

@@ -82,19 +82,26 @@ impl Renderer {
         }));
         // Vertex normals: area-weighted face normals, in camera space directly; and six
         // times the signed volume of each closed part (a . ((b - a) x (c - a)) summed).
+        // The sums run in 4-lane vectors (the same IEEE operations per component as
+        // `Vec3`'s, so the same bits).
         let parts = &self.parts;
         let closed = parts.closed.len();
         self.part_volume.clear();
         self.part_volume.resize(closed, 0.0);
+        let (cam, normals) = (&mut self.cam, &mut self.normals);
+        cam.clear();
+        cam.extend(self.verts.iter().map(|v| Vec3A::from(v.p)));
+        normals.clear();
+        normals.resize(cam.len(), Vec3A::ZERO);
         for (t, tri) in triangles.iter().enumerate() {
-            let [a, b, c] = tri.map(|i| self.verts[i as usize].p);
+            let [a, b, c] = tri.map(|i| cam[i as usize]);
             let fnorm = (b - a).cross(c - a);
             for &i in tri {
-                self.verts[i as usize].n += fnorm;
+                normals[i as usize] += fnorm;
             }
             let part = parts.tri_part[t] as usize;
             if part < closed {
-                self.part_volume[part] += a.dot(fnorm);
+                self.part_volume[part] += Vec3::from(a).dot(Vec3::from(fnorm));
             }
         }
         // A closed part entirely in front of the near plane (so the eye is outside it)
@@ -128,8 +135,8 @@ impl Renderer {
                         _ => Cull::None,
                     }),
             );
-        for v in &mut self.verts {
-            v.n = v.n.normalize_or_zero();
+        for (v, &n) in self.verts.iter_mut().zip(&self.normals) {
+            v.n = Vec3::from(n).normalize_or_zero();
             if v.front {
                 let iz = 1.0 / -v.p.z;
                 let x = cx + v.p.x * iz * f;

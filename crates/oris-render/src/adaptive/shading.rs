@@ -1,8 +1,9 @@
 //! Stage 6: gathering a row's normals and look constants into flat lanes ([`Lanes`]),
 //! branch-free Blinn-Phong over them ([`light`], vectorised; no fused multiply-add so
 //! every width gives the same bits), compositing the flagged pixels from their sample
-//! groups, and sRGB encoding ([`Renderer::shade_band`]). Contract: writes every byte of
-//! the band's output rows.
+//! groups, and sRGB encoding by table, the background through spare entries of the
+//! table ([`Renderer::shade_band`]). Contract: writes every byte of the band's output
+//! rows.
 
 use super::{simd_avx2, Band, Renderer, STri, NONE};
 use crate::shade::{self, Encoder, Prepared};
@@ -30,6 +31,15 @@ pub(super) struct Lanes {
     ir: Vec<u32>,
     ig: Vec<u32>,
     ib: Vec<u32>,
+}
+
+/// What a row's lanes are: `runs` of one look (the first lane and the look of each, in
+/// order, the first at the row's start), the `looks`, and each lane's `KIND_*`.
+#[derive(Clone, Copy)]
+struct RowLooks<'a> {
+    runs: &'a [(u32, u8)],
+    looks: &'a [Prepared; 16],
+    kind: &'a [u8],
 }
 
 /// Lanes `0..len` of every input array (all exactly `len` long).
@@ -169,10 +179,10 @@ impl Lanes {
         );
     }
 
-    /// Light lanes `lo..hi` whose looks come in runs (`runs`: the first lane and the look
-    /// of each, in order, the first at `lo`), then their sRGB table indices. The same
-    /// bits as [`Lanes::shade`] with the looks written per lane, plus the sRGB indices.
-    fn shade_runs(&mut self, lo: usize, hi: usize, runs: &[(u32, u8)], looks: &[Prepared; 16]) {
+    /// Light lanes `lo..hi` whose looks come in runs (see [`RowLooks`]), then their sRGB
+    /// table indices, or [`BG_INDEX`] on the background. The same bits as
+    /// [`Lanes::shade`] with the looks written per lane, plus the indices.
+    fn shade_runs(&mut self, lo: usize, hi: usize, row: &RowLooks) {
         // Each run is lit in whole blocks of eight: the lanes past its end are lit again by
         // the next run, and those past `hi` are never read.
         self.reserve(hi + 8);
@@ -180,33 +190,22 @@ impl Lanes {
         {
             if simd_avx2() {
                 // SAFETY: the CPU has AVX2 (checked by `simd_avx2`).
-                unsafe { self.shade_runs_avx2(lo, hi, runs, looks) };
+                unsafe { self.shade_runs_avx2(lo, hi, row) };
                 return;
             }
         }
-        self.shade_runs_impl(lo, hi, runs, looks);
+        self.shade_runs_impl(lo, hi, row);
     }
 
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     #[target_feature(enable = "avx2")]
-    unsafe fn shade_runs_avx2(
-        &mut self,
-        lo: usize,
-        hi: usize,
-        runs: &[(u32, u8)],
-        looks: &[Prepared; 16],
-    ) {
-        self.shade_runs_impl(lo, hi, runs, looks);
+    unsafe fn shade_runs_avx2(&mut self, lo: usize, hi: usize, row: &RowLooks) {
+        self.shade_runs_impl(lo, hi, row);
     }
 
     #[inline(always)]
-    fn shade_runs_impl(
-        &mut self,
-        lo: usize,
-        hi: usize,
-        runs: &[(u32, u8)],
-        looks: &[Prepared; 16],
-    ) {
+    fn shade_runs_impl(&mut self, lo: usize, hi: usize, row: &RowLooks) {
+        let RowLooks { runs, looks, kind } = *row;
         for (k, &(start, look)) in runs.iter().enumerate() {
             let a = start as usize;
             let end = runs.get(k + 1).map_or(hi, |r| r.0 as usize);
@@ -225,20 +224,26 @@ impl Lanes {
                 ],
             );
         }
-        self.index(lo, hi);
+        self.index(lo, hi, kind);
     }
 
-    /// sRGB table indices of lanes `lo..hi`.
+    /// sRGB table indices of lanes `lo..hi`, [`BG_INDEX`] where `kind` is the background.
     #[inline(always)]
-    fn index(&mut self, lo: usize, hi: usize) {
+    fn index(&mut self, lo: usize, hi: usize, kind: &[u8]) {
         let r = lo..hi;
-        for (o, i) in [
+        let kind = &kind[r.clone()];
+        for (c, (o, i)) in [
             (&self.or[r.clone()], &mut self.ir[r.clone()]),
             (&self.og[r.clone()], &mut self.ig[r.clone()]),
             (&self.ob[r.clone()], &mut self.ib[r.clone()]),
-        ] {
-            for (o, i) in o.iter().zip(i.iter_mut()) {
-                *i = Encoder::index(*o);
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let bg = (BG_INDEX + c) as u32;
+            for ((o, i), &k) in o.iter().zip(i.iter_mut()).zip(kind) {
+                let v = Encoder::index(*o);
+                *i = if k == KIND_BG { bg } else { v };
             }
         }
     }
@@ -386,6 +391,10 @@ impl Renderer {
         let inv_s2 = 1.0 / s2 as f32;
         let offs: [f32; 16] = std::array::from_fn(|i| (i as f32 + 0.5) / s as f32);
         let enc = encoder();
+        // The encoding table with the background at `BG_INDEX`.
+        let mut table = *enc.table();
+        table[BG_INDEX..].copy_from_slice(&self.bg_row[..3]);
+        let table = &table;
         // Sixteen entries so a look index masked with 15 needs no bounds check.
         let looks16: [Prepared; 16] = std::array::from_fn(|i| looks[i.min(looks.len() - 1)]);
         self.row.reserve(wu);
@@ -439,15 +448,23 @@ impl Renderer {
                 let spare = stris.len() - 1;
                 runs.clear();
                 let mut run_look = u8::MAX;
+                // The triangle, its row term of the normal (`normal_at` with the same
+                // bits) and the kind change only where the id does.
+                let (mut last, mut t, mut ty, mut k) = (NONE - 1, &stris[spare], Vec3A::ZERO, 0);
                 for x in x0..x1 {
                     let id = ids[x];
-                    let t = &stris[(id as usize).min(spare)];
-                    if t.look != run_look {
-                        run_look = t.look;
-                        runs.push((x as u32, run_look));
+                    if id != last {
+                        last = id;
+                        t = &stris[(id as usize).min(spare)];
+                        ty = t.ny * (yc - t.y0);
+                        k = if id != NONE { KIND_DIRECT } else { KIND_BG };
+                        if t.look != run_look {
+                            run_look = t.look;
+                            runs.push((x as u32, run_look));
+                        }
                     }
-                    lanes.set_normal(x, normal_at(t, x as f32 + 0.5, yc));
-                    kind[x] = if id != NONE { KIND_DIRECT } else { KIND_BG };
+                    lanes.set_normal(x, t.n0 + t.nx * ((x as f32 + 0.5) - t.x0) + ty);
+                    kind[x] = k;
                 }
                 let row_flags: usize = fr.iter().map(|w| w.count_ones() as usize).sum();
                 comp.reserve(row_flags * s2);
@@ -505,31 +522,23 @@ impl Renderer {
                 }
             }
             if x0 < x1 {
-                row.shade_runs(x0, x1, runs, &looks16);
+                let looks = RowLooks {
+                    runs,
+                    looks: &looks16,
+                    kind,
+                };
+                row.shade_runs(x0, x1, &looks);
             }
-            let table = enc.table();
             let (ir, ig, ib) = (&row.ir[..wu], &row.ig[..wu], &row.ib[..wu]);
-            let kind = &kind[..wu];
-            // Branch-free: flagged pixels are overwritten below, and the lanes of
-            // background pixels hold valid (unused) indices.
-            let bgc = [bg_row[0], bg_row[1], bg_row[2]];
+            // Flagged pixels are overwritten below; background pixels read the
+            // background's entries at `BG_INDEX`.
             let mask = shade::TABLE_LEN - 1;
             let pixels = out[x0 * 3..x1 * 3].chunks_exact_mut(3);
-            let lanes = kind[x0..x1]
-                .iter()
-                .zip(&ir[x0..x1])
-                .zip(&ig[x0..x1])
-                .zip(&ib[x0..x1]);
-            for (o, (((&k, &r), &g), &b)) in pixels.zip(lanes) {
-                let lit = k != KIND_BG;
-                let c = [
-                    table[r as usize & mask],
-                    table[g as usize & mask],
-                    table[b as usize & mask],
-                ];
-                o[0] = if lit { c[0] } else { bgc[0] };
-                o[1] = if lit { c[1] } else { bgc[1] };
-                o[2] = if lit { c[2] } else { bgc[2] };
+            let lanes = ir[x0..x1].iter().zip(&ig[x0..x1]).zip(&ib[x0..x1]);
+            for (o, ((&r, &g), &b)) in pixels.zip(lanes) {
+                o[0] = table[r as usize & mask];
+                o[1] = table[g as usize & mask];
+                o[2] = table[b as usize & mask];
             }
             if nc > 0 {
                 comp.shade(0, nc);
@@ -550,6 +559,9 @@ impl Renderer {
 }
 
 const KIND_BG: u8 = 0;
+/// Where the row's encoding table holds the background's R, G and B (past the entries
+/// an index of [`Encoder::index`] can reach).
+const BG_INDEX: usize = shade::TABLE_LEN - 3;
 const KIND_DIRECT: u8 = 1;
 const KIND_EDGE: u8 = 2;
 
