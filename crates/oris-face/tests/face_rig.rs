@@ -684,3 +684,32 @@ fn raised_or_lowered_brows_slide_over_the_brow_ridge_instead_of_sinking() {
     assert!(up[i].y - rest[i].y > 0.4, "{}", up[i].y - rest[i].y);
     assert!(down[i].y - rest[i].y < -0.2, "{}", down[i].y - rest[i].y);
 }
+
+#[test]
+fn inner_lip_contours_deep_behind_the_lips_are_warned_of() {
+    use oris_face::description::{FaceDescription, CANONICAL_DESCRIPTION, CANONICAL_OBJ};
+    use oris_face::TriMesh;
+    // the canonical face with the inner lip edge pushed 1.5 cm into the head, as a contour
+    // drawn along a mouth socket's seam would lie
+    let mut mesh = TriMesh::from_obj(CANONICAL_OBJ, "canonical").unwrap();
+    let desc =
+        FaceDescription::parse(CANONICAL_DESCRIPTION, "face.toml", mesh.positions.len()).unwrap();
+    let scale = (mesh.positions[10] - mesh.positions[152]).length() / 17.67;
+    let inner: std::collections::BTreeSet<u32> = ["inner_lip_upper", "inner_lip_lower"]
+        .iter()
+        .flat_map(|n| desc.contours[*n].clone())
+        .collect();
+    for &v in &inner {
+        mesh.positions[v as usize].z -= 1.5 * scale;
+    }
+    let face = Face::prepare(mesh, &desc).unwrap();
+    assert_eq!(face.warnings.len(), 1, "{:?}", face.warnings);
+    let w = &face.warnings[0];
+    assert!(
+        w.contains("inner lip contours lie 3") && w.contains("where the lips meet"),
+        "{w}"
+    );
+    // the canonical face itself: 6% of the mouth's width, no warning
+    let (canonical, _, _) = setup();
+    assert!(canonical.warnings.is_empty(), "{:?}", canonical.warnings);
+}

@@ -102,7 +102,8 @@ pub struct Face {
     /// Rest bounds of the skin.
     pub skin_bounds: (Vec3, Vec3),
     /// What the preparation found doubtful in the mesh, each with what to change (pieces
-    /// not joined to the face, taken for skin); empty for the canonical face.
+    /// not joined to the face, taken for skin; inner lip contours deep behind the outer
+    /// ones); empty for the canonical face.
     pub warnings: Vec<String>,
 }
 
@@ -168,7 +169,8 @@ impl Face {
     pub fn prepare(mut mesh: TriMesh, d: &FaceDescription) -> Result<Face, FaceError> {
         let (height, scale) = face_size(&mesh, d)?;
         check_contours(&mesh, d)?;
-        let warnings = pieces::detached_pieces(&mesh, d);
+        let mut warnings = pieces::detached_pieces(&mesh, d);
+        warnings.extend(mouth_contour_depth(&mesh, d));
         cut_openings(&mut mesh, d);
         mark_lips(&mut mesh, d);
         let lips = mesh
@@ -244,6 +246,38 @@ impl Tags {
 fn landmark(d: &FaceDescription, name: &str) -> Result<u32, FaceError> {
     d.landmark(name)
         .ok_or_else(|| FaceError::Landmark(name.to_string()))
+}
+
+/// How far behind the outer lip contour, as a share of the mouth's width, the inner one may
+/// lie before it is taken for a contour on the mouth's socket instead of where the lips meet
+/// (the canonical face: 0.06).
+const MAX_INNER_LIP_DEPTH: f32 = 0.25;
+
+/// A warning when the inner lip contours lie deep behind the outer ones: on a head with a
+/// mouth socket, a contour along the socket's seam instead of the lips' meeting edge; sealing
+/// the mouth there crushes the lips.
+fn mouth_contour_depth(mesh: &TriMesh, d: &FaceDescription) -> Option<String> {
+    let mean_z = |names: [&str; 2]| {
+        let ids: Vec<u32> = names.iter().flat_map(|n| contour(d, n).to_vec()).collect();
+        ids.iter()
+            .map(|&i| mesh.positions[i as usize].z)
+            .sum::<f32>()
+            / ids.len().max(1) as f32
+    };
+    let outer = contour(d, "outer_lip_upper");
+    let (first, last) = (outer.first()?, outer.last()?);
+    let width = (mesh.positions[*last as usize] - mesh.positions[*first as usize]).length();
+    let depth = mean_z(["outer_lip_upper", "outer_lip_lower"])
+        - mean_z(["inner_lip_upper", "inner_lip_lower"]);
+    (width > 0.0 && depth > MAX_INNER_LIP_DEPTH * width).then(|| {
+        format!(
+            "the inner lip contours lie {:.0}% of the mouth's width behind the outer ones (at most {:.0}% expected): \
+             they should run along the lips' edges where the lips meet, not along the mouth's socket inside; \
+             sealing the mouth there crushes the lips (change inner_lip_upper and inner_lip_lower in the description)",
+            100.0 * depth / width,
+            100.0 * MAX_INNER_LIP_DEPTH
+        )
+    })
 }
 
 /// A contour of the description (every required one is there once it is parsed).
