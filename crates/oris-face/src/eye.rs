@@ -147,17 +147,16 @@ impl Eyelid {
             let v = i as u32;
             let (beyond, own, band) = match self.lid {
                 Lid::Upper => {
-                    // the band ends below the brow: the lid's skin turns, the brow stays
+                    // the band ends below the brow: the lid's skin turns, the brow stays (a
+                    // brow no higher than the margin here is not above this part of the lid)
                     let room = brow
                         .floor(p.x)
+                        .filter(|f| *f > m_up)
                         .map_or(self.band, |f| BROW_ROOM * (f - m_up));
                     (phi - m_up, !lower_chain.contains(&v), self.band.min(room))
                 }
                 Lid::Lower => (m_low - phi, !upper_chain.contains(&v), self.band),
             };
-            if band <= 0.0 {
-                continue;
-            }
             let w = (1.0 - smoothstep(0.0, band, beyond.max(0.0))) * lateral;
             if own && beyond > -0.02 && w > 0.0 {
                 out.push((v, w, closure));
