@@ -4,10 +4,9 @@
 //! the eyeball. Each lid vertex has a weight (1 on the lid margin, falling smoothly over a
 //! band of elevation angle that ends below the brow, and toward the eye corners) and a
 //! closure angle (how far its margin must turn to meet the other lid at the same x). An
-//! upper lid value `a` in -1..1
-//! turns the lid by `a * w * closure` when closing (-1 = shut) and `a * w * max_raise` when
-//! raising; a lower lid value in 0..1 raises the lower lid by `a * w * raise_fraction *
-//! closure`. The eyeball turns rigidly about its centre for gaze (yaw: toward the subject's
+//! upper lid value `a` in -1..1 turns the lid by `a * w * closure` when closing (-1 = shut)
+//! and `a * w * max_raise` when raising; a lower lid value in 0..1 raises the lower lid by
+//! `a * w * raise_fraction * closure`. The eyeball turns rigidly about its centre for gaze (yaw: toward the subject's
 //! left, pitch: up). All are rotations from the rest pose, summed with the muscles.
 //!
 //! Contract: takes a prepared face (its eyes' centres and lid margins, its skin) and gives
