@@ -272,25 +272,27 @@ fn silence_too_little_audio_and_the_wrong_text_are_said() {
     assert!(err(&o).contains("fit the audio poorly"), "{}", err(&o));
 }
 
-/// The confidences of `oris align REC --text TEXT` (a transcript's words), word by word.
-fn word_confidences(rec: &str, text: &str) -> Vec<f64> {
-    let out = tmp("conf.json");
-    let (rec, text) = (repo(rec), repo(text));
+/// `oris align REC --text TEXT -o NAME.json` (TEXT plain or a transcript's path), read back.
+fn align_json(rec: &str, text: &str, name: &str) -> serde_json::Value {
+    let out = tmp(&format!("{name}.json"));
     let o = oris(
         &[
             "align",
-            rec.to_str().unwrap(),
+            rec,
             "--text",
-            text.to_str().unwrap(),
+            text,
             "-o",
             out.to_str().unwrap(),
             "-q",
         ],
         &[],
     );
-    assert!(o.status.success(), "{}", err(&o));
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert!(o.status.success(), "{name}: {}", err(&o));
+    serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap()
+}
+
+/// The word confidences of an alignment's JSON, word by word.
+fn confidence_tier(v: &serde_json::Value) -> Vec<f64> {
     let tier = v["tiers"]
         .as_array()
         .unwrap()
@@ -303,6 +305,16 @@ fn word_confidences(rec: &str, text: &str) -> Vec<f64> {
         .iter()
         .map(|s| s["label"].as_str().unwrap().parse().unwrap())
         .collect()
+}
+
+/// The confidences of `oris align REC --text TEXT` (a transcript's words), word by word.
+fn word_confidences(rec: &str, text: &str) -> Vec<f64> {
+    let (rec, text) = (repo(rec), repo(text));
+    confidence_tier(&align_json(
+        rec.to_str().unwrap(),
+        text.to_str().unwrap(),
+        "conf",
+    ))
 }
 
 #[test]
@@ -354,21 +366,7 @@ fn noise_music_and_clipping_give_an_alignment_with_confidences() {
     let confidences = |name: &str, samples: &[i16], rate: u32| -> Vec<f64> {
         let w = tmp(&format!("{name}.wav"));
         wav(&w, samples, rate);
-        let out = tmp(&format!("{name}.json"));
-        let o = oris(
-            &[
-                "align",
-                w.to_str().unwrap(),
-                "--text",
-                text,
-                "-o",
-                out.to_str().unwrap(),
-                "-q",
-            ],
-            &[],
-        );
-        assert!(o.status.success(), "{name}: {}", err(&o));
-        let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&out).unwrap()).unwrap();
+        let v = align_json(w.to_str().unwrap(), text, name);
         let said = v["words"]
             .as_array()
             .unwrap()
@@ -376,18 +374,7 @@ fn noise_music_and_clipping_give_an_alignment_with_confidences() {
             .filter(|w| w["word"].as_str().is_some_and(|w| !w.is_empty()))
             .count();
         assert_eq!(said, 3, "{name}: {}", v["words"]);
-        let tier = v["tiers"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|t| t["name"] == "confidence")
-            .unwrap();
-        tier["segments"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|s| s["label"].as_str().unwrap().parse().unwrap())
-            .collect()
+        confidence_tier(&v)
     };
     // two seconds of white noise, and of a C major chord swelling twice a second
     let mut x: u32 = 1;
