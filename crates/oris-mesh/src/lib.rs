@@ -269,6 +269,31 @@ pub fn threads() -> usize {
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
+/// Each vertex's piece: the id of one vertex of the connected piece it belongs to (vertices
+/// joined by triangles, by union-find), the same id for every vertex of a piece; a vertex of
+/// no triangle is its own piece.
+pub fn piece_roots(triangles: &[[u32; 3]], vertices: usize) -> Vec<u32> {
+    let mut parent: Vec<u32> = (0..vertices as u32).collect();
+    fn root(parent: &mut [u32], mut x: u32) -> u32 {
+        while parent[x as usize] != x {
+            let up = parent[parent[x as usize] as usize];
+            parent[x as usize] = up;
+            x = up;
+        }
+        x
+    }
+    for t in triangles {
+        let a = root(&mut parent, t[0]);
+        for &v in &t[1..] {
+            let b = root(&mut parent, v);
+            if a != b {
+                parent[b as usize] = a;
+            }
+        }
+    }
+    (0..vertices as u32).map(|v| root(&mut parent, v)).collect()
+}
+
 /// Axis-aligned bounds (min, max) of `points`; zero box when empty.
 pub fn bounds_of(points: &[Vec3]) -> (Vec3, Vec3) {
     if points.is_empty() {
@@ -306,6 +331,15 @@ fn resolve_index(s: &str, count: usize) -> Result<usize, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn pieces_are_the_vertices_joined_by_triangles() {
+        // two triangles sharing an edge, one apart, and a vertex of no triangle
+        let r = piece_roots(&[[0, 1, 2], [2, 1, 3], [4, 5, 6]], 8);
+        assert!(r[0] == r[1] && r[1] == r[2] && r[2] == r[3]);
+        assert!(r[4] == r[5] && r[5] == r[6] && r[4] != r[0]);
+        assert!(r[7] == 7 && r[7] != r[0] && r[7] != r[4]);
+    }
 
     #[test]
     fn parses_quads_and_uvs() {

@@ -16,28 +16,11 @@ use std::collections::BTreeMap;
 /// vertices and the landmark it lies nearest, for the user to remove or join.
 pub(super) fn detached_pieces(mesh: &TriMesh, d: &FaceDescription) -> Vec<String> {
     let n = mesh.positions.len();
-    let mut parent: Vec<u32> = (0..n as u32).collect();
-    fn root(parent: &mut [u32], mut v: u32) -> u32 {
-        while parent[v as usize] != v {
-            let up = parent[parent[v as usize] as usize];
-            parent[v as usize] = up;
-            v = up;
-        }
-        v
-    }
-    for t in &mesh.triangles {
-        let a = root(&mut parent, t[0]);
-        for &v in &t[1..] {
-            let b = root(&mut parent, v);
-            if a != b {
-                parent[b as usize] = a;
-            }
-        }
-    }
+    let roots = crate::mesh::piece_roots(&mesh.triangles, n);
     let Some(chin) = d.landmark("chin") else {
         return vec![];
     };
-    let face = root(&mut parent, chin);
+    let face = roots[chin as usize];
     let mut used = vec![false; n];
     for t in &mesh.triangles {
         for &v in t {
@@ -48,7 +31,7 @@ pub(super) fn detached_pieces(mesh: &TriMesh, d: &FaceDescription) -> Vec<String
     let mut pieces: BTreeMap<u32, (usize, usize, usize, Vec3)> = BTreeMap::new();
     for (v, _) in used.iter().enumerate().filter(|(_, u)| **u) {
         // (a vertex of no triangle is never drawn)
-        let r = root(&mut parent, v as u32);
+        let r = roots[v];
         if r == face {
             continue;
         }

@@ -49,26 +49,7 @@ impl Parts {
     }
 
     fn of(triangles: &[[u32; 3]], vertices: usize) -> Parts {
-        // Union-find over vertices.
-        let mut parent: Vec<u32> = (0..vertices as u32).collect();
-        fn root(parent: &mut [u32], mut x: u32) -> u32 {
-            while parent[x as usize] != x {
-                let up = parent[parent[x as usize] as usize];
-                parent[x as usize] = up;
-                x = up;
-            }
-            x
-        }
-        for t in triangles {
-            let a = root(&mut parent, t[0]);
-            for &v in &t[1..] {
-                let b = root(&mut parent, v);
-                if a != b {
-                    parent[b as usize] = a;
-                }
-            }
-        }
-        let roots: Vec<u32> = (0..vertices as u32).map(|v| root(&mut parent, v)).collect();
+        let roots = oris_mesh::piece_roots(triangles, vertices);
         // Directed edges, sorted: closed and consistent iff each appears once and its
         // reverse once.
         let mut edges: Vec<u64> = triangles
