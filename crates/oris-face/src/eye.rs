@@ -125,7 +125,9 @@ impl Eyelid {
         let half = 0.5 * (x1 - x0);
         let mid = 0.5 * (x0 + x1);
         let reach = 2.6 * eye.radius;
-        let brow = BrowFloor::of(face, self.eye, |p| elevation(c, p), (x0 - half, x1 + half));
+        // only the upper lid's band ends below the brow
+        let brow = (self.lid == Lid::Upper)
+            .then(|| BrowFloor::of(face, self.eye, |p| elevation(c, p), (x0 - half, x1 + half)));
         let mut out = Vec::new();
         let lower_chain: std::collections::HashSet<u32> =
             eye.opening.lower.iter().copied().collect();
@@ -149,7 +151,8 @@ impl Eyelid {
                     // the band ends below the brow: the lid's skin turns, the brow stays (a
                     // brow no higher than the margin here is not above this part of the lid)
                     let room = brow
-                        .floor(p.x)
+                        .as_ref()
+                        .and_then(|b| b.floor(p.x))
                         .filter(|f| *f > m_up)
                         .map_or(self.band, |f| BROW_ROOM * (f - m_up));
                     (phi - m_up, !lower_chain.contains(&v), self.band.min(room))

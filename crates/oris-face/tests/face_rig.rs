@@ -652,6 +652,11 @@ fn raised_or_lowered_brows_slide_over_the_brow_ridge_instead_of_sinking() {
     let normals = face.mesh.vertex_normals(rest);
     let slide = oris_face::bone::Slide::of(face, &rig.bones);
     let eye_y = face.landmark_position("upper_lid_centre_left").unwrap().y;
+    let over_bone = (0..rest.len()).filter(|&i| slide.weight(i) == 1.0).count();
+    assert!(
+        over_bone > 200,
+        "{over_bone} vertices lie fully over the brow ridge"
+    );
     let sets: [&[(&str, f32)]; 3] = [
         &[("frontalis_inner_left", 1.0), ("frontalis_outer_left", 1.0)],
         &[("corrugator_supercilii_left", 1.0), ("procerus", 1.0)],
