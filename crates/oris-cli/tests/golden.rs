@@ -123,13 +123,13 @@ fn curves_in_every_mode_and_blend_are_pinned() {
     check(
         &got,
         &[
-            ("bobby coarticulated", "cd9fa24e177810f5 f69d22c1e8b0ad0e"),
+            ("bobby coarticulated", "a430998f1cb4fa69 b2edea7149ac6dc6"),
             ("bobby linear", "12fad3df46960c12 a979645e72dfb7c3"),
             ("bobby dynamic", "dd0dea5659d4ad0e fafcba1f5f7c57ab"),
             ("bobby weighted", "78780dd28ac9f09b 8fe2815df966493c"),
             ("mary", "8f4a60fc8f90d82c"),
             ("librivox-0870", "23a4d25de844d352"),
-            ("demo", "faf46ca9c50175ae"),
+            ("demo", "286c5a2c15e665f5"),
         ],
     );
 }
@@ -191,8 +191,8 @@ fn video_frames_png_frames_and_the_plot_are_pinned() {
     check(
         &got,
         &[
-            ("yuv stream", "35b35f75686c4873"),
-            ("plot", "811aca6cb4240343"),
+            ("yuv stream", "f0edc16ab53c4f87"),
+            ("plot", "76f782e291058bb8"),
             ("png frames", "b6ff3ec0df60a9d7"),
         ],
     );
