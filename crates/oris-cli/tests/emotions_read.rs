@@ -8,6 +8,12 @@
 //! surprised): it has no contempt, and like most classifiers trained on FER-style photographs
 //! it hardly ever answers "disgusted" (see docs/expressions.md), so disgust is held to
 //! reading as a negative expression, not to its own class.
+//!
+//! A second classifier, trained on other photographs (fer's FER2013 model, run by
+//! tools/expression-check/fer/classify.py with LiteRT in that folder's `.venv`, which
+//! `.ci/run` makes; ORIS_REQUIRE_FER makes its absence a failure), is held to what the two
+//! agree on: neutral, happiness, anger and surprise read as themselves, and fear reads as
+//! fear or surprise (people's own commonest confusion), not as a smile.
 
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -42,7 +48,9 @@ fn classifier() -> bool {
 /// Each posture's mean class probabilities and the number of crops each class tops.
 type Reading = (BTreeMap<String, f64>, BTreeMap<String, u64>);
 
-fn read(postures: &[&str]) -> BTreeMap<String, Reading> {
+/// Renders each posture (front on, 512 x 512) and reads them with `classifier` (a program
+/// and its leading arguments; it gets the PNG paths and prints one JSON line per image).
+fn read(classifier: &[PathBuf], postures: &[&str]) -> BTreeMap<String, Reading> {
     let dir = tempfile::tempdir().unwrap();
     let mut files = vec![];
     for p in postures {
@@ -60,8 +68,8 @@ fn read(postures: &[&str]) -> BTreeMap<String, Reading> {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         files.push(f);
     }
-    let o = Command::new("node")
-        .arg(repo("tools/expression-check/classify.js"))
+    let o = Command::new(&classifier[0])
+        .args(&classifier[1..])
         .args(&files)
         .output()
         .unwrap();
@@ -114,7 +122,8 @@ fn every_emotion_at_full_intensity_reads_as_itself_to_a_classifier_trained_on_ph
     ];
     let mut postures: Vec<&str> = want.iter().map(|w| w.0).collect();
     postures.push("disgust");
-    let got = read(&postures);
+    let face_api = [PathBuf::from("node"), repo("tools/expression-check/classify.js")];
+    let got = read(&face_api, &postures);
     let mut report = String::new();
     for (p, (mean, _)) in &got {
         report += &format!("{p}: {mean:?}\n");
@@ -146,4 +155,66 @@ fn every_emotion_at_full_intensity_reads_as_itself_to_a_classifier_trained_on_ph
         .map(|c| mean[*c])
         .sum();
     assert!(negative >= 0.9, "disgust {mean:?}");
+}
+
+/// The second classifier's Python (the folder's venv), if it is there.
+fn second_classifier() -> Option<PathBuf> {
+    let fer = repo("tools/expression-check/fer");
+    let python = fer.join(".venv/bin/python");
+    let ok = fer.join("emotion_model_quantized.tflite").is_file()
+        && Command::new(&python)
+            .args(["-c", "import ai_edge_litert, numpy, PIL"])
+            .output()
+            .is_ok_and(|o| o.status.success());
+    if !ok && std::env::var_os("ORIS_REQUIRE_FER").is_some() {
+        panic!("the second classifier's venv is missing and ORIS_REQUIRE_FER is set (python3 -m venv tools/expression-check/fer/.venv && tools/expression-check/fer/.venv/bin/pip install -r tools/expression-check/fer/requirements.txt)");
+    }
+    if !ok {
+        eprintln!("SKIPPED: tools/expression-check/fer/.venv (see tools/expression-check/fer/requirements.txt) is needed");
+    }
+    ok.then_some(python)
+}
+
+#[test]
+fn the_emotions_two_classifiers_agree_on_read_as_themselves_to_the_second() {
+    let Some(python) = second_classifier() else {
+        return;
+    };
+    let want = [
+        ("neutral", "neutral"),
+        ("happiness", "happy"),
+        ("anger", "angry"),
+        ("surprise", "surprise"),
+    ];
+    let mut postures: Vec<&str> = want.iter().map(|w| w.0).collect();
+    postures.push("fear");
+    let fer = [python, repo("tools/expression-check/fer/classify.py")];
+    let got = read(&fer, &postures);
+    let mut report = String::new();
+    for (p, (mean, _)) in &got {
+        report += &format!("{p}: {mean:?}\n");
+    }
+    for (posture, class) in want {
+        let (mean, wins) = &got[posture];
+        let (best, p) = top(mean);
+        assert_eq!(best, class, "{posture} reads as {best} ({p:.2})\n{report}");
+        let second = mean
+            .iter()
+            .filter(|(c, _)| c.as_str() != class)
+            .map(|(_, p)| *p)
+            .fold(0.0, f64::max);
+        assert!(
+            p >= 0.4 && p - second >= 0.15,
+            "{posture}: {p:.2} against {second:.2}\n{report}"
+        );
+        assert!(wins[class] >= 5, "{posture} tops {} of 9 crops\n{report}", wins[class]);
+    }
+    // fear: read as fear or as surprise, and more fear than a smile
+    let (mean, _) = &got["fear"];
+    let (best, p) = top(mean);
+    assert!(
+        best == "fear" || best == "surprise",
+        "fear reads as {best} ({p:.2})\n{report}"
+    );
+    assert!(mean["fear"] + mean["surprise"] >= 2.0 * mean["happy"], "fear {mean:?}");
 }
