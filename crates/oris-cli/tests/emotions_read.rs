@@ -122,7 +122,10 @@ fn every_emotion_at_full_intensity_reads_as_itself_to_a_classifier_trained_on_ph
     ];
     let mut postures: Vec<&str> = want.iter().map(|w| w.0).collect();
     postures.push("disgust");
-    let face_api = [PathBuf::from("node"), repo("tools/expression-check/classify.js")];
+    let face_api = [
+        PathBuf::from("node"),
+        repo("tools/expression-check/classify.js"),
+    ];
     let got = read(&face_api, &postures);
     let mut report = String::new();
     for (p, (mean, _)) in &got {
@@ -207,7 +210,11 @@ fn the_emotions_two_classifiers_agree_on_read_as_themselves_to_the_second() {
             p >= 0.4 && p - second >= 0.15,
             "{posture}: {p:.2} against {second:.2}\n{report}"
         );
-        assert!(wins[class] >= 5, "{posture} tops {} of 9 crops\n{report}", wins[class]);
+        assert!(
+            wins[class] >= 5,
+            "{posture} tops {} of 9 crops\n{report}",
+            wins[class]
+        );
     }
     // fear: read as fear or as surprise, and more fear than a smile
     let (mean, _) = &got["fear"];
@@ -216,5 +223,8 @@ fn the_emotions_two_classifiers_agree_on_read_as_themselves_to_the_second() {
         best == "fear" || best == "surprise",
         "fear reads as {best} ({p:.2})\n{report}"
     );
-    assert!(mean["fear"] + mean["surprise"] >= 2.0 * mean["happy"], "fear {mean:?}");
+    assert!(
+        mean["fear"] + mean["surprise"] >= 2.0 * mean["happy"],
+        "fear {mean:?}"
+    );
 }
