@@ -180,17 +180,16 @@ pub fn align(
     {
         return Err(AlignError::NoPronunciation(i));
     }
-    let needed: usize = words
-        .iter()
-        .map(|w| {
-            w.pronunciations
-                .iter()
-                .map(|p| p.len())
-                .filter(|&l| l > 0)
-                .min()
-                .unwrap_or(0)
-        })
-        .sum();
+    // the shortest pronunciation of each word, and its HMMs (a held phone has several)
+    let shortest = |w: &WordModel| {
+        w.pronunciations
+            .iter()
+            .map(|p| p.len())
+            .filter(|&l| l > 0)
+            .min()
+            .unwrap_or(0)
+    };
+    let needed: usize = words.iter().map(shortest).sum();
     // a phone HMM needs a frame per state (the model's matrices have no skips)
     let needed_frames = needed * 3;
     if frames.len() < needed_frames {
@@ -200,6 +199,22 @@ pub fn align(
             needed_frames,
         });
     }
+    // held phones (a filled pause's) need more; audio too short for them is aligned with
+    // every phone once
+    let held_frames: usize = words
+        .iter()
+        .map(|w| 3 * shortest(w) * w.repeat.max(1))
+        .sum();
+    let unheld: Vec<WordModel>;
+    let words = if frames.len() < held_frames {
+        unheld = words
+            .iter()
+            .map(|w| WordModel::new(w.pronunciations.clone()))
+            .collect();
+        &unheld[..]
+    } else {
+        words
+    };
     let silence = model.mdef.silence().ok_or(AlignError::NoSilence)?;
     let mut fillers = vec![silence];
     for (_, phone) in &model.noise_words {
@@ -416,6 +431,18 @@ impl hmm::Backpointer for Entry {
 /// Phones and words from the entries of the best path.
 fn collect(graph: &Graph, path: &(Vec<Entry>, f64), frames: usize) -> Alignment {
     let (entries, final_score) = path;
+    // a held phone's chain of HMMs is one phone
+    let mut merged: Vec<Entry> = Vec::with_capacity(entries.len());
+    for e in entries {
+        let kind = graph.nodes[e.node as usize].kind;
+        match merged.last() {
+            Some(m)
+                if matches!(kind, NodeKind::Phone { .. })
+                    && graph.nodes[m.node as usize].kind == kind => {}
+            _ => merged.push(*e),
+        }
+    }
+    let entries = &merged;
     let mut phones = Vec::with_capacity(entries.len());
     for (i, e) in entries.iter().enumerate() {
         let (end, end_score) = match entries.get(i + 1) {

@@ -63,6 +63,20 @@ pub struct Graph {
 pub struct WordModel {
     /// The pronunciations, in the order of preference.
     pub pronunciations: Vec<Vec<u16>>,
+    /// HMMs in sequence for each of its phones: 1 for a word (0 counts as 1); more for a
+    /// filled pause ("uh", "um"), whose sounds are held: `k` copies of a phone's HMM
+    /// make it last at least `3k` frames.
+    pub repeat: usize,
+}
+
+impl WordModel {
+    /// A word said as one of `pronunciations`, each phone one HMM.
+    pub fn new(pronunciations: Vec<Vec<u16>>) -> WordModel {
+        WordModel {
+            pronunciations,
+            repeat: 1,
+        }
+    }
 }
 
 impl Graph {
@@ -73,6 +87,7 @@ impl Graph {
     /// skipped here.
     pub fn forced(mdef: &Mdef, words: &[WordModel], fillers: &[u16]) -> Graph {
         let silence = fillers[0];
+        let repeats: Vec<usize> = words.iter().map(|w| w.repeat.max(1)).collect();
         let words: Vec<Vec<&[u16]>> = words
             .iter()
             .map(|w| {
@@ -114,8 +129,9 @@ impl Graph {
             .collect();
         // Per word and variant: its entry copies keyed by left context and its exit copies
         // keyed by right context.
-        let mut heads: Vec<Vec<Vec<(u16, u32)>>> = Vec::with_capacity(n);
-        let mut tails: Vec<Vec<Vec<(u16, u32)>>> = Vec::with_capacity(n);
+        // (context, first HMM, last HMM): a held phone is a chain of HMMs
+        let mut heads: Vec<Vec<Vec<(u16, u32, u32)>>> = Vec::with_capacity(n);
+        let mut tails: Vec<Vec<Vec<(u16, u32, u32)>>> = Vec::with_capacity(n);
         for (i, variants) in words.iter().enumerate() {
             let lefts = contexts(silence, i.checked_sub(1).map(|j| &words[j]), |p| {
                 *p.last().unwrap()
@@ -132,39 +148,54 @@ impl Graph {
                 let k = phones.len();
                 let mut h = Vec::new();
                 let mut t = Vec::new();
+                let rep = repeats[i];
                 if k == 1 {
                     for &l in &lefts {
                         for &r in &rights {
-                            let id = g.push(mdef, kind(0), phones[0], l, r, WordPosition::Single);
-                            h.push((l, id));
-                            t.push((r, id));
+                            let (first, last) = g.push_held(
+                                rep,
+                                mdef,
+                                kind(0),
+                                phones[0],
+                                l,
+                                r,
+                                WordPosition::Single,
+                            );
+                            h.push((l, first, last));
+                            t.push((r, first, last));
                         }
                     }
                     // a single-phone copy is both head and tail; its successors depend on its
                     // right context only, so heads and tails pair by construction.
                 } else {
                     for &l in &lefts {
-                        h.push((
+                        let (first, last) = g.push_held(
+                            rep,
+                            mdef,
+                            kind(0),
+                            phones[0],
                             l,
-                            g.push(mdef, kind(0), phones[0], l, phones[1], WordPosition::Begin),
-                        ));
+                            phones[1],
+                            WordPosition::Begin,
+                        );
+                        h.push((l, first, last));
                     }
                     for &r in &rights {
-                        t.push((
+                        let (first, last) = g.push_held(
+                            rep,
+                            mdef,
+                            kind(k - 1),
+                            phones[k - 1],
+                            phones[k - 2],
                             r,
-                            g.push(
-                                mdef,
-                                kind(k - 1),
-                                phones[k - 1],
-                                phones[k - 2],
-                                r,
-                                WordPosition::End,
-                            ),
-                        ));
+                            WordPosition::End,
+                        );
+                        t.push((r, first, last));
                     }
-                    let middle: Vec<u32> = (1..k - 1)
+                    let middle: Vec<(u32, u32)> = (1..k - 1)
                         .map(|j| {
-                            g.push(
+                            g.push_held(
+                                rep,
                                 mdef,
                                 kind(j),
                                 phones[j],
@@ -174,19 +205,18 @@ impl Graph {
                             )
                         })
                         .collect();
-                    let tail_ids: Vec<u32> = t.iter().map(|&(_, id)| id).collect();
-                    let first_inner: Vec<u32> = if middle.is_empty() {
-                        tail_ids.clone()
-                    } else {
-                        vec![middle[0]]
+                    let tail_ids: Vec<u32> = t.iter().map(|&(_, first, _)| first).collect();
+                    let first_inner: Vec<u32> = match middle.first() {
+                        None => tail_ids.clone(),
+                        Some(&(first, _)) => vec![first],
                     };
-                    for &(_, hid) in &h {
-                        g.nodes[hid as usize].successors.extend(&first_inner);
+                    for &(_, _, hlast) in &h {
+                        g.nodes[hlast as usize].successors.extend(&first_inner);
                     }
                     for w in middle.windows(2) {
-                        g.nodes[w[0] as usize].successors.push(w[1]);
+                        g.nodes[w[0].1 as usize].successors.push(w[1].0);
                     }
-                    if let Some(&last) = middle.last() {
+                    if let Some(&(_, last)) = middle.last() {
                         g.nodes[last as usize].successors.extend(&tail_ids);
                     }
                 }
@@ -201,7 +231,7 @@ impl Graph {
         for i in 0..n {
             for &s in &slots[i] {
                 for h in &heads[i] {
-                    for &(l, id) in h {
+                    for &(l, id, _) in h {
                         if l == silence {
                             g.nodes[s as usize].successors.push(id);
                         }
@@ -214,7 +244,7 @@ impl Graph {
         for i in 0..n {
             for (v, t) in tails[i].iter().enumerate() {
                 let last = *words[i][v].last().unwrap();
-                for &(r, id) in t {
+                for &(r, _, id) in t {
                     if r == silence {
                         g.nodes[id as usize].successors.extend(&slots[i + 1]);
                         if i + 1 == n {
@@ -226,7 +256,7 @@ impl Graph {
                         if words[i + 1][u][0] != r {
                             continue;
                         }
-                        for &(l, hid) in h {
+                        for &(l, hid, _) in h {
                             if l == last {
                                 g.nodes[id as usize].successors.push(hid);
                             }
@@ -240,8 +270,11 @@ impl Graph {
         g.entries.extend(&slots[0]);
         if n > 0 {
             for h in &heads[0] {
-                g.entries
-                    .extend(h.iter().filter(|&&(l, _)| l == silence).map(|&(_, id)| id));
+                g.entries.extend(
+                    h.iter()
+                        .filter(|&&(l, ..)| l == silence)
+                        .map(|&(_, id, _)| id),
+                );
             }
         } else {
             g.finals.extend(&slots[0]);
@@ -253,6 +286,29 @@ impl Graph {
         }
         // An unused silence (no word leads to it) has no predecessors and costs nothing.
         g
+    }
+
+    /// `repeat` (at least 1) copies of a phone's HMM, each leading to the next: its first
+    /// and last.
+    #[allow(clippy::too_many_arguments)]
+    fn push_held(
+        &mut self,
+        repeat: usize,
+        mdef: &Mdef,
+        kind: NodeKind,
+        base: u16,
+        left: u16,
+        right: u16,
+        pos: WordPosition,
+    ) -> (u32, u32) {
+        let first = self.push(mdef, kind, base, left, right, pos);
+        let mut last = first;
+        for _ in 1..repeat {
+            let next = self.push(mdef, kind, base, left, right, pos);
+            self.nodes[last as usize].successors.push(next);
+            last = next;
+        }
+        (first, last)
     }
 
     fn push(

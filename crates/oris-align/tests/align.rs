@@ -17,9 +17,7 @@ fn ids(m: &AcousticModel, phones: &str) -> Vec<u16> {
 }
 
 fn word(m: &AcousticModel, variants: &[&str]) -> WordModel {
-    WordModel {
-        pronunciations: variants.iter().map(|v| ids(m, v)).collect(),
-    }
+    WordModel::new(variants.iter().map(|v| ids(m, v)).collect())
 }
 
 #[test]
@@ -138,11 +136,50 @@ fn too_little_audio_is_an_error_not_a_panic() {
             ..
         })
     ));
-    let empty = [WordModel {
-        pronunciations: vec![vec![]],
-    }];
+    let empty = [WordModel::new(vec![vec![]])];
     assert_eq!(
         align(m, &vec![[0.0f32; 39]; 50], &empty, &Options::default()),
         Err(AlignError::NoPronunciation(0))
     );
+}
+
+#[test]
+fn a_held_phone_is_a_chain_of_hmms_and_comes_out_as_one_phone() {
+    let Some(m) = common::model() else { return };
+    let sil = m.mdef.ci_phone("SIL").unwrap();
+    // "uh" held: two AH HMMs per context copy (silence on both sides: one copy)
+    let uh = WordModel {
+        repeat: 2,
+        ..word(m, &["AH"])
+    };
+    let g = Graph::forced(&m.mdef, &[uh.clone()], &[sil]);
+    let ah: Vec<usize> = (0..g.nodes.len())
+        .filter(|&i| matches!(g.nodes[i].kind, NodeKind::Phone { .. }))
+        .collect();
+    assert_eq!(ah.len(), 2);
+    assert_eq!(g.nodes[ah[0]].successors, vec![ah[1] as u32]);
+    assert_eq!(g.nodes[ah[0]].senones, g.nodes[ah[1]].senones);
+    // the first "uh" of mfa-cold_corpus (MFA: 1.24-1.67 s, voiced throughout) is one
+    // phone of at least 6 frames (in the whole recording one HMM gave it 3, 1.67-1.70 s)
+    let (samples, rate) = common::read_wav(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../tests/data/alignment/mfa-cold_corpus.wav"),
+    );
+    let samples: Vec<f32> = samples[..(2.0 * rate as f32) as usize]
+        .iter()
+        .map(|s| s / 32768.0)
+        .collect();
+    let front = FrontEnd::new(&FeatParams::parse(&m.feat_params).unwrap()).unwrap();
+    let frames = front.features(&samples, rate);
+    let a = align(m, &frames, &[uh], &Options::default()).unwrap();
+    let spoken: Vec<_> = a.phones.iter().filter(|p| p.word.is_some()).collect();
+    assert_eq!(spoken.len(), 1, "{:?}", a.phones);
+    assert!(spoken[0].end - spoken[0].start >= 6, "{:?}", spoken[0]);
+    // audio too short for the held phones aligns them once
+    let short = [WordModel {
+        repeat: 2,
+        ..word(m, &["HH AH L OW"])
+    }];
+    let a = align(m, &vec![[0.0f32; 39]; 20], &short, &Options::default()).unwrap();
+    assert_eq!(a.phones.iter().filter(|p| p.word.is_some()).count(), 4);
 }

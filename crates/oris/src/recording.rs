@@ -440,6 +440,11 @@ pub fn align_recording(
         variants.push(p);
         models.push(WordModel {
             pronunciations: ids,
+            repeat: if is_filled_pause(w) {
+                FILLED_PAUSE_REPEAT
+            } else {
+                1
+            },
         });
     }
     let a = align(&model, &frames, &models, &Options::default())
@@ -458,6 +463,27 @@ pub fn align_recording(
         ));
     }
     Ok(timed(&a, words, &variants, duration, notes))
+}
+
+/// How many HMMs in sequence each phone of a filled pause has (see [`is_filled_pause`]): 2,
+/// so that "uh" lasts at least 60 ms and "um" 120 ms, well under the few hundred ms a
+/// hesitation is held. With one, the aligner squeezed filled pauses into 30 ms beside
+/// silence that covered their voicing; 2 was the best of 1 to 6 on the six reference
+/// recordings (docs/alignment.md).
+const FILLED_PAUSE_REPEAT: usize = 2;
+
+/// Whether `word` is a filled pause ("uh", "um", "er", "hmm"): a hesitation whose sounds
+/// are held far longer than a word's.
+fn is_filled_pause(word: &str) -> bool {
+    let w: String = word
+        .chars()
+        .filter(|c| c.is_alphabetic())
+        .collect::<String>()
+        .to_lowercase();
+    matches!(
+        w.as_str(),
+        "uh" | "um" | "uhm" | "umm" | "er" | "erm" | "hmm" | "hm" | "mm" | "mmm"
+    )
 }
 
 /// Consecutive phones of an aligner, consecutive silences (empty labels) joined into one,
