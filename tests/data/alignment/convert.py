@@ -1,12 +1,17 @@
 #!/usr/bin/env python3
 """Rebuild this folder's <name>.wav + <name>.TextGrid from the upstream files.
 
-    python3 convert.py MFA_SDIST_DIR PRAATIO_OR_SHARED_DIR
+    python3 convert.py MFA_SDIST_DIR PRAATIO_OR_SHARED_DIR [PROMO_FILES_DIR PHONLAB_AUDIO_DIR]
 
 MFA_SDIST_DIR: an unpacked montreal_forced_aligner-3.4.3 sdist
 (pip download --no-deps --no-binary :all: montreal-forced-aligner==3.4.3).
 PRAATIO_OR_SHARED_DIR: a folder holding praatio's examples/files
 (bobby.wav, bobby_words.TextGrid, bobby_phones.TextGrid, mary.wav, mary.TextGrid).
+PROMO_FILES_DIR: examples/files of an unpacked promo-2.0.1 sdist
+(pip download --no-deps --no-binary :all: promo==2.0.1): mary1.wav, mary1.TextGrid.
+PHONLAB_AUDIO_DIR: phonlab/data/example_audio of an unpacked phonlab-0.0.70 sdist
+(pip download --no-deps --no-binary :all: phonlab==0.0.70): im_twelve.wav, im_twelve.TextGrid.
+The last two are optional (added 2026-12-15).
 
 Every output TextGrid has exactly two interval tiers, "words" and "phones",
 with the labels as the source gives them (silence = empty label). Original
@@ -50,7 +55,12 @@ def xmax_of(tgs):
     return max(items[-1][1] for _, _, items in tgs)
 
 
-def main(mfa, praatio):
+def no_sp(items):
+    """HTK-style short-pause labels ("sp") as silence (empty label)."""
+    return [(a, b, "" if lab.strip() == "sp" else lab) for a, b, lab in items]
+
+
+def main(mfa, praatio, promo=None, phonlab=None):
     orig = os.path.join(HERE, "original")
     os.makedirs(orig, exist_ok=True)
     # MFA reference alignments (already words + phones tiers)
@@ -86,6 +96,22 @@ def main(mfa, praatio):
     write_tg(os.path.join(HERE, "praatio-mary.TextGrid"),
              [("words", tier(mt, "word")), ("phones", tier(mt, "phone"))], xmax_of(mt))
 
+    if promo:
+        # ProMo's mary1: SPPAS 1.7.5 alignment (SAMPA phones); 16 kHz, 16-bit mono already
+        shutil.copyfile(os.path.join(promo, "mary1.wav"), os.path.join(HERE, "promo-mary1.wav"))
+        shutil.copyfile(os.path.join(promo, "mary1.TextGrid"), os.path.join(orig, "promo-mary1.TextGrid"))
+        pt = read_textgrid(os.path.join(promo, "mary1.TextGrid"))
+        write_tg(os.path.join(HERE, "promo-mary1.TextGrid"),
+                 [("words", tier(pt, "words")), ("phones", tier(pt, "phones"))], xmax_of(pt))
+    if phonlab:
+        # phonlab's im_twelve: 48 kHz, 16-bit mono already; "sp" is silence
+        shutil.copyfile(os.path.join(phonlab, "im_twelve.wav"), os.path.join(HERE, "phonlab-im_twelve.wav"))
+        shutil.copyfile(os.path.join(phonlab, "im_twelve.TextGrid"),
+                        os.path.join(orig, "phonlab-im_twelve.TextGrid"))
+        lt = read_textgrid(os.path.join(phonlab, "im_twelve.TextGrid"))
+        write_tg(os.path.join(HERE, "phonlab-im_twelve.TextGrid"),
+                 [("words", no_sp(tier(lt, "word"))), ("phones", no_sp(tier(lt, "phone")))], xmax_of(lt))
+
 
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2])
+    main(*sys.argv[1:5])
