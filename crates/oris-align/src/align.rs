@@ -27,6 +27,15 @@ pub struct Options {
     /// Log-probability of entering a noise filler (breath, cough; sphinx's `-fillprob`
     /// is 1e-8, which all but forbids them; 1e-4 lets a cough be a cough).
     pub noise_log_prob: f32,
+    /// Cost (nats per frame) of silence at a loud frame, per unit of loudness above
+    /// [`Options::silence_loudness_floor`]; 0 turns it off. The model's silence fits quiet
+    /// vowels and hums (a held "um", the nasal of a drawn-out "and") as well as the words
+    /// do, even at the loudness of speech, where it should not: loudness is a frame's c0
+    /// placed between the recording's 10th (0) and 90th (1) percentiles.
+    pub silence_loudness_cost: f32,
+    /// The loudness (0 = the recording's 10th percentile of c0, 1 = its 90th) above which
+    /// silence costs [`Options::silence_loudness_cost`] per unit.
+    pub silence_loudness_floor: f32,
     /// Back-pointers kept before the first garbage collection of those no live path
     /// reaches (then twice what survived); it bounds the search's memory, not its result.
     pub collect_after: usize,
@@ -38,6 +47,9 @@ impl Default for Options {
             beam: 200.0,
             silence_log_prob: 0.005f32.ln(),
             noise_log_prob: 1e-4f32.ln(),
+            // chosen on the six reference recordings (docs/alignment.md)
+            silence_loudness_cost: 2.0,
+            silence_loudness_floor: 0.2,
             collect_after: 1 << 16,
         }
     }
@@ -146,6 +158,34 @@ impl Alignment {
             // (0.35, not 0.35000000000000003); the front end refuses other frame rates
             (frame as f64 / 100.0).min(duration)
         }
+    }
+}
+
+/// Where a recording's quiet and loud frames lie on c0 (the cepstral mean normalised log
+/// energy): its 10th and 90th percentiles.
+struct Loudness {
+    quiet: f32,
+    span: f32,
+}
+
+impl Loudness {
+    fn of(frames: &[[f32; 39]]) -> Loudness {
+        let mut c0: Vec<f32> = frames.iter().map(|f| f[0]).collect();
+        let mut at = |q: f64| {
+            let k = ((c0.len() - 1) as f64 * q).round() as usize;
+            *c0.select_nth_unstable_by(k, f32::total_cmp).1
+        };
+        let (quiet, loud) = (at(0.1), at(0.9));
+        Loudness {
+            quiet,
+            span: (loud - quiet).max(1e-3),
+        }
+    }
+
+    /// The cost of silence at a frame of this c0 (>= 0).
+    fn silence_cost(&self, c0: f32, options: &Options) -> f32 {
+        let above = (c0 - self.quiet) / self.span - options.silence_loudness_floor;
+        options.silence_loudness_cost * above.max(0.0)
     }
 }
 
@@ -287,6 +327,12 @@ fn search(
         })
         .collect();
 
+    // silence may not be loud: each frame's cost of being silence (see Options)
+    let loudness = Loudness::of(frames);
+    let is_silence: Vec<bool> = nodes
+        .iter()
+        .map(|nd| matches!(nd.kind, NodeKind::Silence { .. }) && nd.base == silence)
+        .collect();
     // per node: state scores and the entry (backtrace record) each state's path came through
     let mut score = vec![[NEG; 3]; n];
     let mut token = vec![[NONE; 3]; n];
@@ -302,7 +348,7 @@ fn search(
     let mut offset = 0.0f64;
 
     let mut scores = crate::score::RelativeScores::new(&scorer, frames);
-    for t in 0..frames.len() {
+    for (t, frame) in frames.iter().enumerate() {
         let row = scores.frame(t);
         // entries into state 0 at frame t: the start, or a predecessor's exit at t-1
         next_active.clear();
@@ -344,10 +390,15 @@ fn search(
         for &b in &next_active {
             let b = b as usize;
             let ss = &state_senone[b];
+            let cost = if is_silence[b] {
+                loudness.silence_cost(frame[0], options)
+            } else {
+                0.0
+            };
             let senones = [
-                row[ss[0] as usize],
-                row[ss[1] as usize],
-                row[ss[2] as usize],
+                row[ss[0] as usize] - cost,
+                row[ss[1] as usize] - cost,
+                row[ss[2] as usize] - cost,
             ];
             let (ns, nt, top) = hmm::step(
                 &score[b],

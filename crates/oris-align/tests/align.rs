@@ -152,7 +152,7 @@ fn a_held_phone_is_a_chain_of_hmms_and_comes_out_as_one_phone() {
         repeat: 2,
         ..word(m, &["AH"])
     };
-    let g = Graph::forced(&m.mdef, &[uh.clone()], &[sil]);
+    let g = Graph::forced(&m.mdef, std::slice::from_ref(&uh), &[sil]);
     let ah: Vec<usize> = (0..g.nodes.len())
         .filter(|&i| matches!(g.nodes[i].kind, NodeKind::Phone { .. }))
         .collect();

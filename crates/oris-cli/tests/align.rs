@@ -130,6 +130,32 @@ fn real_recordings_align_within_a_frame_of_the_reference() {
 }
 
 #[test]
+fn conversational_recordings_keep_their_filled_pauses_and_loud_frames_out_of_silence() {
+    if !have_model() {
+        return;
+    }
+    // a speaker with a cold, "uh" and "um" held for hundreds of ms: before filled pauses
+    // were held and silence cost at loud frames, mfa-cold_corpus had p90 180 ms and 67.1%
+    // within 20 ms, mfa-cold_corpus3 78.3%, the p/b/m onsets of cold_corpus 72.7%
+    let (_, p90, within20, bilabials) = agreement(&align("mfa-cold_corpus"));
+    assert!(p90 <= 160.0, "mfa-cold_corpus: p90 {p90} ms");
+    assert!(
+        within20 >= 71.0,
+        "mfa-cold_corpus: {within20}% within 20 ms"
+    );
+    assert!(
+        bilabials >= 80.0,
+        "mfa-cold_corpus: {bilabials}% of p/b/m onsets"
+    );
+    let (_, p90, within20, _) = agreement(&align("mfa-cold_corpus3"));
+    assert!(p90 <= 60.0, "mfa-cold_corpus3: p90 {p90} ms");
+    assert!(
+        within20 >= 79.0,
+        "mfa-cold_corpus3: {within20}% within 20 ms"
+    );
+}
+
+#[test]
 fn every_output_format_and_the_same_bytes_twice() {
     if !have_model() {
         return;
