@@ -223,6 +223,11 @@ pub struct VideoEncoder {
     temp: Option<TempPath>,
     frames: u64,
     started: Instant,
+    /// Frames may go into the pipe by `vmsplice` (Linux, and the pipe holds less than a frame).
+    splice: bool,
+    /// The frame last handed over by [`VideoEncoder::push_spliced`], kept unchanged until
+    /// the next one is in the pipe (by then ffmpeg has read it) or ffmpeg has exited.
+    in_pipe: Option<Box<dyn std::any::Any + Send>>,
 }
 
 impl VideoEncoder {
@@ -322,6 +327,9 @@ impl VideoEncoder {
             _ => MediaError::io(&ffmpeg, "run", e),
         })?;
         let stdin = child.stdin.take();
+        let splice = stdin
+            .as_ref()
+            .is_some_and(|p| pipe_holds_less_than(p, spec.frame_bytes()));
         let stderr = child.stderr.take().map(|s| tail_lines(s, STDERR_LINES));
         let child = std::sync::Arc::new(std::sync::Mutex::new(Some(child)));
         let timeout = encoder_timeout();
@@ -337,6 +345,8 @@ impl VideoEncoder {
             temp: Some(temp),
             frames: 0,
             started: Instant::now(),
+            splice,
+            in_pipe: None,
         })
     }
 
@@ -353,6 +363,33 @@ impl VideoEncoder {
     /// Sends one frame in the spec's input format: `width * height * 3` bytes, rows top
     /// to bottom, RGB per pixel; or the planes of a [`crate::Yuv420`].
     pub fn push_frame(&mut self, frame: &[u8]) -> Result<(), MediaError> {
+        self.send(frame, false)
+    }
+
+    /// Sends one frame as [`push_frame`](Self::push_frame) does, but on Linux without
+    /// copying it into the pipe: the pipe takes references to the frame's pages
+    /// (`vmsplice`) and ffmpeg copies from them, so the frame is copied once instead of
+    /// twice. The encoder therefore keeps `frame`, unchanged, until ffmpeg has read it, and
+    /// returns the frame pushed before this one (all of it read: the pipe holds less than
+    /// a frame, so it has drained that one to make room for this one) for reuse; the last
+    /// is dropped when ffmpeg has exited. Where pages cannot be spliced (another system, or
+    /// a pipe that holds a whole frame) the frame is copied and returned at once. Either
+    /// way ffmpeg reads the same bytes.
+    pub fn push_spliced<F: AsRef<[u8]> + Send + 'static>(
+        &mut self,
+        frame: F,
+    ) -> Result<Option<F>, MediaError> {
+        if !self.splice {
+            self.send(frame.as_ref(), false)?;
+            return Ok(Some(frame));
+        }
+        self.send(frame.as_ref(), true)?;
+        let before = self.in_pipe.replace(Box::new(frame));
+        // (a frame of another type is simply dropped: it has been read)
+        Ok(before.and_then(|b| b.downcast::<F>().ok()).map(|b| *b))
+    }
+
+    fn send(&mut self, frame: &[u8], splice: bool) -> Result<(), MediaError> {
         let expected = self.spec.frame_bytes();
         if frame.len() != expected {
             return Err(MediaError::FrameSize {
@@ -369,7 +406,11 @@ impl VideoEncoder {
         if let Some(w) = &self.watchdog {
             w.writing(true);
         }
-        let written = stdin.write_all(frame);
+        let written = if splice {
+            splice_all(stdin, frame)
+        } else {
+            stdin.write_all(frame)
+        };
         if let Some(w) = &self.watchdog {
             w.writing(false);
         }
@@ -405,6 +446,7 @@ impl VideoEncoder {
         self.watchdog = None;
         let child = self.child.lock().unwrap_or_else(|e| e.into_inner()).take();
         let status = child.map(|mut c| c.wait());
+        self.in_pipe = None; // ffmpeg has exited: nothing reads the last frame's pages now
         let tail = self
             .stderr
             .take()
@@ -445,6 +487,7 @@ impl VideoEncoder {
             let _ = child.kill();
             let _ = child.wait();
         }
+        self.in_pipe = None;
         drop(self.temp.take());
         self.stderr
             .take()
@@ -487,6 +530,44 @@ fn gcd(a: u64, b: u64) -> u64 {
     } else {
         gcd(b, a % b)
     }
+}
+
+/// Whether the pipe `p` holds fewer bytes than a frame of `frame_bytes` (Linux: 64 KiB
+/// unless resized), so that a frame's pages handed over by `vmsplice` have all been read
+/// once the next frame's are all in the pipe.
+#[cfg(target_os = "linux")]
+fn pipe_holds_less_than(p: &ChildStdin, frame_bytes: usize) -> bool {
+    rustix::pipe::fcntl_getpipe_size(p).is_ok_and(|size| size < frame_bytes)
+}
+
+#[cfg(not(target_os = "linux"))]
+fn pipe_holds_less_than(_: &ChildStdin, _: usize) -> bool {
+    false
+}
+
+/// Hands `bytes` to the pipe `p` by reference (`vmsplice` without `SPLICE_F_GIFT`): the
+/// reader copies from these pages, so they must stay unchanged until it has read them.
+#[cfg(target_os = "linux")]
+#[allow(unsafe_code)]
+fn splice_all(p: &ChildStdin, mut bytes: &[u8]) -> std::io::Result<()> {
+    use rustix::pipe::{vmsplice, IoSliceRaw, SpliceFlags};
+    while !bytes.is_empty() {
+        // SAFETY: `p` is the write end of a pipe, so vmsplice reads the memory and never
+        // writes it; it is not gifted (no SPLICE_F_GIFT), and `push_spliced` keeps the
+        // frame unchanged until the reader has copied it out.
+        match unsafe { vmsplice(p, &[IoSliceRaw::from_slice(bytes)], SpliceFlags::empty()) } {
+            Ok(0) => return Err(std::io::ErrorKind::WriteZero.into()),
+            Ok(n) => bytes = &bytes[n..],
+            Err(rustix::io::Errno::INTR) => {}
+            Err(e) => return Err(e.into()),
+        }
+    }
+    Ok(())
+}
+
+#[cfg(not(target_os = "linux"))]
+fn splice_all(p: &mut ChildStdin, bytes: &[u8]) -> std::io::Result<()> {
+    p.write_all(bytes)
 }
 
 /// x264 asks for transparent huge pages for its frame buffers (`madvise`). Where fresh huge

@@ -290,16 +290,25 @@ fn write(
             split.deform += d;
             split.render += r;
             let t = Instant::now();
+            // the encoder's pipe takes the frame's pages and gives back a frame ffmpeg has
+            // read (this one, or the one before when the pages were spliced)
             let pushed = match &mut encoder {
-                Encoder::Video(e) => e.push_frame(frame.bytes()),
-                Encoder::Frames(f) => f.push_frame(frame.bytes()),
+                Encoder::Video(e) => e.push_spliced(Owned(frame, i % workers)),
+                Encoder::Frames(f) => f
+                    .push_frame(frame.bytes())
+                    .map(|()| Some(Owned(frame, i % workers))),
             };
             split.encode += t.elapsed().as_secs_f64();
-            if let Err(e) = pushed {
-                result = Err(e.into());
-                break;
+            match pushed {
+                Err(e) => {
+                    result = Err(e.into());
+                    break;
+                }
+                Ok(Some(Owned(back, k))) => {
+                    let _ = recycle[k].send(back); // the worker may have finished
+                }
+                Ok(None) => {}
             }
-            let _ = recycle[i % workers].send(frame); // the worker may have finished
             progress(i + 1);
         }
         drop(receivers);
@@ -329,6 +338,15 @@ fn write(
 enum Frame {
     Rgb(Vec<u8>),
     Yuv(Yuv420, usize),
+}
+
+/// A frame and the worker whose buffer it is, on its way to the encoder and back.
+struct Owned(Frame, usize);
+
+impl AsRef<[u8]> for Owned {
+    fn as_ref(&self) -> &[u8] {
+        self.0.bytes()
+    }
 }
 
 impl Frame {
