@@ -135,7 +135,8 @@ pub struct CommonArgs {
     pub crf: u8,
     /// More x264 options over the preset, `key=value:key=value` ("" for none). The
     /// default (full-pixel diamond motion search, no 8x8 transform, no weighted
-    /// prediction) encodes a rendered face 30% faster for files about 15% larger.
+    /// prediction, no psychovisual optimisations, one B-frame) encodes a rendered face
+    /// about 40% faster than plain veryfast for files about 30% larger, at the same PSNR.
     #[arg(long, default_value = oris::media::DEFAULT_X264_PARAMS)]
     pub x264_params: String,
     /// No progress bar or messages.

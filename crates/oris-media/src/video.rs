@@ -55,7 +55,7 @@ fn encoder_timeout() -> Duration {
 }
 
 /// See [`VideoSpec::x264_params`].
-pub const DEFAULT_X264_PARAMS: &str = "subme=0:me=dia:8x8dct=0:weightp=0";
+pub const DEFAULT_X264_PARAMS: &str = "subme=0:me=dia:8x8dct=0:weightp=0:psy=0:bframes=1";
 
 /// The layout of the frames pushed to a [`VideoEncoder`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -89,9 +89,13 @@ pub struct VideoSpec {
     /// Extra x264 options as `key=value:key=value` (ffmpeg's `-x264-params`), applied
     /// over the preset; empty for none. The default ([`DEFAULT_X264_PARAMS`]) suits
     /// rendered faces (smooth shading, small motions, no fades): full-pixel diamond
-    /// motion search, no 8x8 transform, no weighted prediction. On the 10 s benchmark of
-    /// docs/performance.md it takes 30% less encoder time than plain `veryfast` for a
-    /// file 15% larger at the same crf (PSNR 52.15 dB against 52.24 dB).
+    /// motion search, no 8x8 transform, no weighted prediction, no psychovisual
+    /// optimisations, at most one B-frame between references. On the 10 s benchmark of
+    /// docs/performance.md the first four took 30% less encoder time than plain
+    /// `veryfast` for a file 15% larger at the same crf (PSNR 52.15 dB against 52.24 dB);
+    /// `psy=0:bframes=1` take 19% less again on the 11 s `say` benchmark, for a file 13%
+    /// larger and no less quality (PSNR 52.11 dB against 51.91, SSIM 0.99794 against
+    /// 0.99796; the worst frame 50.53 dB against 50.30).
     pub x264_params: String,
     /// What [`VideoEncoder::push_frame`] takes (default RGB24).
     pub input: PixelFormat,
