@@ -30,6 +30,19 @@ pub fn run(a: MusclesArgs) -> Result<()> {
     for b in &rig.bones {
         outln!("bone (beyond the paper): {}: {}\n", b.name, b.does);
     }
+    if rig.skin_thickness > 0.0 {
+        let flat: Vec<&str> = rig
+            .controls
+            .iter()
+            .filter(|c| matches!(c.kind, ControlKind::Linear(i) if rig.linear[i].bunching == 0.0))
+            .map(|c| c.name.as_str())
+            .collect();
+        outln!(
+            "skin (beyond the paper): {} cm of tissue bunches outward where a linear muscle squeezes it{}\n",
+            rig.skin_thickness,
+            if flat.is_empty() { String::new() } else { format!(" (not under {})", flat.join(", ")) }
+        );
+    }
     outln!(
         "{:<46} {:<10} {:<6} {:>6} {:>5}  does",
         "control",

@@ -191,9 +191,9 @@ fn video_frames_png_frames_and_the_plot_are_pinned() {
     check(
         &got,
         &[
-            ("yuv stream", "f0edc16ab53c4f87"),
-            ("plot", "76f782e291058bb8"),
-            ("png frames", "b6ff3ec0df60a9d7"),
+            ("yuv stream", "4ee0cfb0af8aa5e4"),
+            ("plot", "0baefd7dd29b7d44"),
+            ("png frames", "ffbe521c332820ea"),
         ],
     );
 }

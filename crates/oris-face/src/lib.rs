@@ -13,6 +13,7 @@
 
 pub mod basis;
 pub mod bone;
+pub mod bulge;
 pub mod curve;
 pub mod datafile;
 pub mod description;

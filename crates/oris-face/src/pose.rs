@@ -12,6 +12,7 @@
 //! phonemes, timelines or renderer: it takes a face, a rig and values, and gives positions.
 
 use crate::bone::Slide;
+use crate::bulge::Bulge;
 use crate::eye::{elevation_rotation, gaze_rotation, Eyelid};
 use crate::face::{Face, Part};
 use crate::rig::{ControlKind, Rig};
@@ -156,24 +157,32 @@ pub fn evaluate_direct(face: &Face, rig: &Rig, pose: &Pose) -> Vec<Vec3> {
     let rest = &face.mesh.positions;
     let d = drive(rig, pose);
     let slide = Slide::of(face, &rig.bones);
+    let bulge = Bulge::of(face);
     let mut disp = vec![Vec3::ZERO; rest.len()];
-    for (i, p) in rest.iter().enumerate() {
-        if face.parts[i] != Part::Skin {
-            continue;
-        }
-        let s = face.lip_side[i];
-        for (m, &k) in rig.linear.iter().zip(&d.linear) {
-            if k > 0.0 && m.lips.admits(s) {
-                disp[i] += slide.apply(i, m.muscle.displacement(*p, k));
+    // each muscle's formula at unit contraction, with the bunching it causes, times its
+    // contraction (the bunching is taken per muscle: see `crate::bulge`)
+    for (m, &k) in rig.linear.iter().zip(&d.linear) {
+        if k > 0.0 {
+            let thickness = rig.skin_thickness * m.bunching * face.scale;
+            let unit = unit_field(face, Some((&bulge, thickness)), |i, p| {
+                if m.lips.admits(face.lip_side[i]) {
+                    slide.apply(i, m.muscle.displacement(p, 1.0))
+                } else {
+                    Vec3::ZERO
+                }
+            });
+            for (acc, u) in disp.iter_mut().zip(&unit) {
+                *acc += *u * k;
             }
         }
-        if d.sphincter > 0.0 {
-            disp[i] += slide.apply(i, rig.sphincter.displacement(*p, d.sphincter));
-        }
     }
-    for f in &face.followers {
-        let parent = disp[f.parent as usize];
-        disp[f.vertex as usize] += parent * f.factor;
+    if d.sphincter > 0.0 {
+        let unit = unit_field(face, None, |i, p| {
+            slide.apply(i, rig.sphincter.displacement(p, 1.0))
+        });
+        for (acc, u) in disp.iter_mut().zip(&unit) {
+            *acc += *u * d.sphincter;
+        }
     }
     for (i, p) in rest.iter().enumerate() {
         if face.parts[i] == Part::Tongue {
@@ -225,17 +234,8 @@ pub struct Field {
 }
 
 impl Field {
-    fn build(face: &Face, f: impl Fn(usize, Vec3) -> Vec3) -> Field {
-        let mut dense: Vec<Vec3> = vec![Vec3::ZERO; face.mesh.positions.len()];
-        for (i, p) in face.mesh.positions.iter().enumerate() {
-            if face.parts[i] == Part::Skin {
-                dense[i] = f(i, *p);
-            }
-        }
-        for fl in &face.followers {
-            let parent = dense[fl.parent as usize];
-            dense[fl.vertex as usize] += parent * fl.factor;
-        }
+    fn build(face: &Face, bulge: Option<(&Bulge, f32)>, f: impl Fn(usize, Vec3) -> Vec3) -> Field {
+        let dense = unit_field(face, bulge, f);
         let mut field = Field::default();
         for (i, d) in dense.iter().enumerate() {
             if *d != Vec3::ZERO {
@@ -255,6 +255,30 @@ impl Field {
     pub fn is_empty(&self) -> bool {
         self.vertices.is_empty()
     }
+}
+
+/// A skin function's displacement of every vertex at unit contraction: `f` on the skin,
+/// the bunching it causes (of the tissue thickness given, face units), then the vertices
+/// that follow skin vertices.
+fn unit_field(
+    face: &Face,
+    bulge: Option<(&Bulge, f32)>,
+    f: impl Fn(usize, Vec3) -> Vec3,
+) -> Vec<Vec3> {
+    let mut dense: Vec<Vec3> = vec![Vec3::ZERO; face.mesh.positions.len()];
+    for (i, p) in face.mesh.positions.iter().enumerate() {
+        if face.parts[i] == Part::Skin {
+            dense[i] = f(i, *p);
+        }
+    }
+    if let Some((b, thickness)) = bulge {
+        b.add(&mut dense, &face.mesh.positions, thickness);
+    }
+    for fl in &face.followers {
+        let parent = dense[fl.parent as usize];
+        dense[fl.vertex as usize] += parent * fl.factor;
+    }
+    dense
 }
 
 /// A rotation applied to a sparse set of vertices: (vertex, weight, closure, rest offset from the centre).
@@ -287,11 +311,13 @@ impl PoseField {
     /// Precompute every field of `rig` on `face`.
     pub fn new(face: &Face, rig: &Rig) -> PoseField {
         let slide = Slide::of(face, &rig.bones);
+        let bulge = Bulge::of(face);
         let linear = rig
             .linear
             .iter()
             .map(|m| {
-                Field::build(face, |i, p| {
+                let thickness = rig.skin_thickness * m.bunching * face.scale;
+                Field::build(face, Some((&bulge, thickness)), |i, p| {
                     if m.lips.admits(face.lip_side[i]) {
                         slide.apply(i, m.muscle.displacement(p, 1.0))
                     } else {
@@ -300,7 +326,7 @@ impl PoseField {
                 })
             })
             .collect();
-        let sphincter = Field::build(face, |i, p| {
+        let sphincter = Field::build(face, None, |i, p| {
             slide.apply(i, rig.sphincter.displacement(p, 1.0))
         });
         let tongue = rig

@@ -718,3 +718,57 @@ fn inner_lip_contours_deep_behind_the_lips_are_warned_of() {
     let (canonical, _, _) = setup();
     assert!(canonical.warnings.is_empty(), "{:?}", canonical.warnings);
 }
+
+#[test]
+fn a_frown_bunches_the_skin_between_the_brows_outward_and_raised_brows_do_not() {
+    let (face, rig, field) = setup();
+    let rest = &face.mesh.positions;
+    let normals = face.mesh.vertex_normals(rest);
+    assert!(rig.skin_thickness > 0.0, "the default rig bunches");
+    // the same rig with flat skin
+    let flat_spec =
+        format!("{DEFAULT_RIG}").replace("[skin]\nthickness = 0.3", "[skin]\nthickness = 0");
+    assert_ne!(
+        flat_spec, DEFAULT_RIG,
+        "the default rig's [skin] section moved"
+    );
+    let flat = RigSpec::parse(&flat_spec, "flat")
+        .unwrap()
+        .bind(face, "flat")
+        .unwrap();
+    let flat_field = PoseField::new(face, &flat);
+    let glabella = face.landmark_position("glabella").unwrap();
+    let mm = face.scale / 10.0;
+    // the most any skin vertex within 1.5 cm of the glabella rises out of the face
+    let outward = |posed: &[Vec3]| {
+        (0..rest.len())
+            .filter(|&i| {
+                face.parts[i] == Part::Skin && (rest[i] - glabella).length() < 1.5 * face.scale
+            })
+            .map(|i| (posed[i] - rest[i]).dot(normals[i]))
+            .fold(0.0f32, f32::max)
+            / mm
+    };
+    let frown = [
+        ("corrugator_supercilii_left", 1.0),
+        ("corrugator_supercilii_right", 1.0),
+        ("procerus", 1.0),
+    ];
+    let bunched = outward(&field.evaluate(rig, &pose(rig, &frown)));
+    let smooth = outward(&flat_field.evaluate(&flat, &pose(&flat, &frown)));
+    // the squeezed skin rises by a millimetre or more, never more than the tissue is thick
+    assert!(
+        bunched - smooth > 1.0,
+        "bunched {bunched:.2} mm, flat {smooth:.2} mm"
+    );
+    assert!(bunched < 3.0 + smooth, "bunched {bunched:.2} mm");
+    // the frontalis' squeeze is the scalp's (bunching 0): raised brows move exactly as flat
+    let raise = [("frontalis_inner_left", 1.0), ("frontalis_outer_left", 1.0)];
+    let a = field.evaluate(rig, &pose(rig, &raise));
+    let b = flat_field.evaluate(&flat, &pose(&flat, &raise));
+    assert_eq!(a, b);
+    // the bunching moves no vertex the muscle does not already move
+    let f = &field.linear[rig.linear.iter().position(|m| m.bunching > 0.0).unwrap()];
+    let g = &flat_field.linear[rig.linear.iter().position(|m| m.bunching > 0.0).unwrap()];
+    assert_eq!(f.vertices, g.vertices);
+}

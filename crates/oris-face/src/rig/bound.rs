@@ -65,6 +65,8 @@ pub struct BoundLinear {
     pub lips: LipSide,
     /// Beyond the paper's 25 muscles.
     pub beyond_paper: bool,
+    /// How much the skin it squeezes bunches, a factor on [`Rig::skin_thickness`].
+    pub bunching: f32,
 }
 
 /// A rig resolved against one face.
@@ -89,6 +91,9 @@ pub struct Rig {
     pub max_pitch: f32,
     /// The bones the skin slides over (not controls: they do not move).
     pub bones: Vec<Bone>,
+    /// The soft tissue's thickness, reference cm (0: skin a muscle squeezes stays flat; see
+    /// [`crate::bulge`]).
+    pub skin_thickness: f32,
 }
 
 impl Rig {
@@ -129,6 +134,13 @@ impl RigSpec {
             .iter()
             .map(|s| b.bone(s))
             .collect::<Result<_, _>>()?;
+        let t = self.skin.thickness;
+        if !(t.is_finite() && t >= 0.0) {
+            return Err(b.invalid(
+                "skin",
+                format!("thickness must be 0 or a positive number, found {t}"),
+            ));
+        }
         Ok(Rig {
             controls: b.controls,
             linear,
@@ -139,6 +151,7 @@ impl RigSpec {
             max_yaw,
             max_pitch,
             bones,
+            skin_thickness: t,
         })
     }
 }
@@ -283,6 +296,15 @@ impl Binder<'_> {
                 ),
             ));
         }
+        if !(spec.bunching.is_finite() && spec.bunching >= 0.0) {
+            return Err(self.invalid(
+                name,
+                format!(
+                    "bunching must be 0 or a positive number, found {}",
+                    spec.bunching
+                ),
+            ));
+        }
         if spec.clamp > 1.0 {
             return Err(self.invalid(
                 name,
@@ -322,6 +344,7 @@ impl Binder<'_> {
             },
             lips: spec.lips,
             beyond_paper: spec.beyond_paper,
+            bunching: spec.bunching,
         })
     }
 

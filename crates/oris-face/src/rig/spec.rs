@@ -67,6 +67,10 @@ pub struct LinearSpec {
     /// A muscle beyond the paper's 25 (not counted among them).
     #[serde(default)]
     pub beyond_paper: bool,
+    /// How much the skin this muscle squeezes bunches, a factor on `[skin]`'s thickness (1
+    /// by default; 0 for none).
+    #[serde(default = "one")]
+    pub bunching: f32,
     /// What the muscle does, in words.
     pub does: String,
 }
@@ -190,6 +194,16 @@ pub struct BoneSpec {
     pub does: String,
 }
 
+/// The skin itself (`[skin]`), beyond the paper.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SkinSpec {
+    /// The soft tissue's thickness, reference cm: skin a muscle squeezes bunches outward by
+    /// this times the share of area it loses (`crate::bulge`); 0 or absent: it stays flat.
+    #[serde(default)]
+    pub thickness: f32,
+}
+
 /// A whole rig file as written: every control placed by landmark names.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -211,6 +225,9 @@ pub struct RigSpec {
     /// The bones under the skin (none when absent).
     #[serde(default)]
     pub bone: Vec<BoneSpec>,
+    /// The skin's own properties (flat skin when absent).
+    #[serde(default)]
+    pub skin: SkinSpec,
 }
 
 fn jaw_reach() -> f32 {
