@@ -266,16 +266,27 @@ pub fn run(
     default_output: &str,
     speech: impl FnOnce() -> oris::Result<(Speech, Vec<EmotionTrack>)>,
 ) -> Result<()> {
-    run_bound(c, default_output, speech, |made, _| Ok(made), |_, _| Ok(()))
+    run_bound(
+        c,
+        default_output,
+        None,
+        speech,
+        |made, _| Ok(made),
+        |_, _| Ok(()),
+    )
 }
 
 /// [`run`] for speech that needs the character to be finished (e.g. marks that name its
 /// emotions): `speak` runs while the character loads on another thread, then `bind` gets
 /// what it made with the character; `last` stages the speech's own outputs (its audio, its
 /// phones) with the others.
+/// `early`: the audio file the speech will be written to and its likely sample rate, to
+/// start the video's encoder while the speech is made (`oris say`; see
+/// `oris::video::start_early`).
 pub fn run_bound<P>(
     c: CommonArgs,
     default_output: &str,
+    early: Option<(&std::path::Path, u32)>,
     speak: impl FnOnce() -> oris::Result<P>,
     bind: impl FnOnce(P, &oris::Character) -> oris::Result<(Speech, Vec<EmotionTrack>)>,
     last: impl FnOnce(&Speech, &mut oris::Staged) -> oris::Result<()>,
@@ -284,6 +295,30 @@ pub fn run_bound<P>(
     let mode: Mode = c.mode.parse().map_err(input_error)?;
     let blend: BlendMode = c.blend.parse().map_err(input_error)?;
     let framing: oris::Framing = c.frame.parse()?;
+    let output = match (&c.output, &c.curves, &c.plot, c.export.any()) {
+        (Some(o), _, _, _) => Some(o.clone()),
+        (None, None, None, false) => Some(PathBuf::from(default_output)),
+        _ => None,
+    };
+    let settings = VideoSettings {
+        width: c.size.0,
+        height: c.size.1,
+        view,
+        framing,
+        supersample: c.supersample,
+        quality: Quality {
+            preset: c.preset.clone(),
+            crf: c.crf,
+            params: c.x264_params.clone(),
+        },
+    };
+    // ffmpeg starts (about 75 ms of CPU) on the core the synthesizer leaves idle
+    let started = match (early, &output) {
+        (Some((audio, rate)), Some(out)) => {
+            oris::video::start_early(out, &settings, c.fps, audio, rate)
+        }
+        _ => None,
+    };
     // the character (face preparation, rig binding) loads while the speech is made: the
     // synthesizer, the aligner or the transcript reader keep the other core busy meanwhile
     let (character, spoken) = std::thread::scope(|s| {
@@ -345,23 +380,6 @@ pub fn run_bound<P>(
     }
     let mut bases = vec![];
     sinks.extend(c.export.sinks(&character, &speech, &mut bases)?);
-    let output = match (&c.output, &c.curves, &c.plot, c.export.any()) {
-        (Some(o), _, _, _) => Some(o.clone()),
-        (None, None, None, false) => Some(PathBuf::from(default_output)),
-        _ => None,
-    };
-    let settings = VideoSettings {
-        width: c.size.0,
-        height: c.size.1,
-        view,
-        framing,
-        supersample: c.supersample,
-        quality: Quality {
-            preset: c.preset.clone(),
-            crf: c.crf,
-            params: c.x264_params.clone(),
-        },
-    };
     // every output is checked before any is written
     for sink in &sinks {
         sink.check()?;
@@ -382,6 +400,7 @@ pub fn run_bound<P>(
         let frames = performance.frames();
         let bar = (!c.quiet && frames as f64 > c.fps).then(|| crate::progress_bar(frames));
         let mut video = Video::new(out, settings, audio)
+            .started(started)
             .cancel_on(&crate::INTERRUPTED)
             .on_progress(|n| {
                 if let Some(b) = &bar {

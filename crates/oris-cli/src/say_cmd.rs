@@ -113,7 +113,16 @@ pub fn run_say(a: SayArgs) -> Result<()> {
         }
         Ok(())
     };
-    run_bound(a.common, "speech.mp4", speak, bind, last)?;
+    // flite's voices speak at 16 kHz (kal at 8 kHz, espeak-ng at 22,050 Hz: the encoder
+    // started for 16 kHz is then replaced by one for the real rate at the first frame)
+    run_bound(
+        a.common,
+        "speech.mp4",
+        Some((wav.as_path(), 16_000)),
+        speak,
+        bind,
+        last,
+    )?;
     drop(scratch);
     Ok(())
 }

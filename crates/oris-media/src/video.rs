@@ -232,13 +232,51 @@ pub struct VideoEncoder {
     /// The frame last handed over by [`VideoEncoder::push_spliced`], kept unchanged until
     /// the next one is in the pipe (by then ffmpeg has read it) or ffmpeg has exited.
     in_pipe: Option<Box<dyn std::any::Any + Send>>,
+    /// Started by [`VideoEncoder::start_early`]: the audio file and the sample rate its
+    /// timescale was made for, checked at the first push.
+    early: Option<(PathBuf, u32)>,
 }
 
 impl VideoEncoder {
     /// Checks the spec, finds ffmpeg and starts it writing to a temp file beside `output`.
     pub fn start(spec: VideoSpec, output: &Path) -> Result<Self, MediaError> {
-        crate::refuse_special(output)?;
         spec.validate()?;
+        let rate = spec
+            .audio
+            .as_deref()
+            .and_then(crate::audio::header_sample_rate);
+        Self::spawn(spec, output, rate)
+    }
+
+    /// Starts ffmpeg before the audio file is written, so that its start-up (loading some
+    /// 200 shared libraries, about 75 ms of CPU) overlaps the making of the speech:
+    /// ffmpeg opens `spec.audio` only once the first frame has come in, so the file must
+    /// be complete at that path before the first push. The movie timescale (a multiple of
+    /// the audio's sample rate and of the frame rate) is made for audio at
+    /// `expected_rate`; if the file's header says another rate needs another timescale,
+    /// the first push stops this ffmpeg and starts one as [`start`](Self::start) would,
+    /// so the output is the same either way.
+    pub fn start_early(
+        spec: VideoSpec,
+        output: &Path,
+        expected_rate: u32,
+    ) -> Result<Self, MediaError> {
+        let Some(audio) = spec.audio.clone() else {
+            return Self::start(spec, output);
+        };
+        // validated as `start` does, but the audio need not exist yet
+        VideoSpec {
+            audio: None,
+            ..spec.clone()
+        }
+        .validate()?;
+        let mut enc = Self::spawn(spec, output, Some(expected_rate))?;
+        enc.early = Some((audio, expected_rate));
+        Ok(enc)
+    }
+
+    fn spawn(spec: VideoSpec, output: &Path, rate: Option<u32>) -> Result<Self, MediaError> {
+        crate::refuse_special(output)?;
         let ffmpeg = locate(FFMPEG_ENV, "ffmpeg", None)
             .map_err(|env_value| MediaError::FfmpegMissing { env_value })?;
         let name = output
@@ -309,10 +347,6 @@ impl VideoEncoder {
         let mov_family = matches!(ext.as_deref(), None | Some("mp4" | "m4v" | "mov"));
         if mov_family {
             cmd.args(["-movflags", "+faststart"]);
-            let rate = spec
-                .audio
-                .as_deref()
-                .and_then(crate::audio::header_sample_rate);
             cmd.arg("-movie_timescale")
                 .arg(movie_timescale(rate, spec.fps_num).to_string());
         }
@@ -351,12 +385,18 @@ impl VideoEncoder {
             started: Instant::now(),
             splice,
             in_pipe: None,
+            early: None,
         })
     }
 
     /// The spec this encoder was started with.
     pub fn spec(&self) -> &VideoSpec {
         &self.spec
+    }
+
+    /// The file this encoder writes (at [`finish`](Self::finish)).
+    pub fn output(&self) -> &Path {
+        &self.output
     }
 
     /// Frames pushed so far.
@@ -394,6 +434,25 @@ impl VideoEncoder {
     }
 
     fn send(&mut self, frame: &[u8], splice: bool) -> Result<(), MediaError> {
+        if let Some((audio, guessed)) = self.early.take() {
+            // the audio has been written by now: keep this ffmpeg if its timescale is the
+            // one `start` would choose, or start that one instead (this one is stopped and
+            // its temp file removed when it is dropped)
+            if !audio.is_file() {
+                self.abort();
+                return Err(MediaError::Invalid(format!(
+                    "audio file {} does not exist",
+                    audio.display()
+                )));
+            }
+            let rate = crate::audio::header_sample_rate(&audio);
+            if movie_timescale(rate, self.spec.fps_num)
+                != movie_timescale(Some(guessed), self.spec.fps_num)
+            {
+                let fresh = Self::spawn(self.spec.clone(), &self.output, rate)?;
+                *self = fresh;
+            }
+        }
         let expected = self.spec.frame_bytes();
         if frame.len() != expected {
             return Err(MediaError::FrameSize {

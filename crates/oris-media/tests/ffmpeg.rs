@@ -321,6 +321,52 @@ fn ntsc_rate_and_16k_audio_durations_are_exact() {
     );
 }
 
+/// An encoder started before its audio file exists, for the audio's rate or another one
+/// (then replaced at the first frame), writes the bytes `start` writes once the file is there.
+#[test]
+fn an_encoder_started_before_its_audio_writes_what_start_writes() {
+    let Some(_) = ffmpeg("early") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let encode = |name: &str, early: Option<u32>| -> Vec<u8> {
+        let out = dir.path().join(format!("{name}.mp4"));
+        let wav = dir.path().join(format!("{name}.wav"));
+        let spec = VideoSpec::new(64, 48, 30, 1).with_audio(&wav);
+        let mut enc = match early {
+            Some(rate) => VideoEncoder::start_early(spec, &out, rate).unwrap(),
+            None => {
+                std::fs::copy(speech("librivox-0870.wav"), &wav).unwrap();
+                VideoEncoder::start(spec, &out).unwrap()
+            }
+        };
+        if early.is_some() {
+            // the audio (16 kHz) appears only now, before the first frame
+            std::fs::copy(speech("librivox-0870.wav"), &wav).unwrap();
+        }
+        for i in 0..20 {
+            enc.push_frame(&pattern(64, 48, i)).unwrap();
+        }
+        enc.finish().unwrap();
+        std::fs::read(&out).unwrap()
+    };
+    let started = encode("start", None);
+    assert_eq!(
+        encode("right", Some(16000)),
+        started,
+        "timescale made for 16 kHz"
+    );
+    assert_eq!(
+        encode("wrong", Some(22050)),
+        started,
+        "restarted for 16 kHz"
+    );
+    // no audio by the first frame: an error, and no file
+    let out = dir.path().join("none.mp4");
+    let spec = VideoSpec::new(64, 48, 30, 1).with_audio(dir.path().join("never.wav"));
+    let mut enc = VideoEncoder::start_early(spec, &out, 16000).unwrap();
+    assert!(enc.push_frame(&pattern(64, 48, 0)).is_err());
+    assert!(!out.exists());
+}
+
 #[test]
 fn dropped_encoder_leaves_no_file() {
     let Some(_) = ffmpeg("dropped") else { return };

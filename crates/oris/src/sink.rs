@@ -176,6 +176,7 @@ pub struct Video<'a> {
     progress: Box<dyn FnMut(usize) + 'a>,
     report: Option<VideoReport>,
     cancel: Option<&'a std::sync::atomic::AtomicBool>,
+    started: Option<oris_media::VideoEncoder>,
 }
 
 impl<'a> Video<'a> {
@@ -192,7 +193,15 @@ impl<'a> Video<'a> {
             progress: Box::new(|_| {}),
             report: None,
             cancel: None,
+            started: None,
         }
+    }
+
+    /// Write into this encoder, started by [`crate::video::start_early`] while the speech
+    /// was being made (one made for another video is stopped and a matching one started).
+    pub fn started(mut self, encoder: Option<oris_media::VideoEncoder>) -> Video<'a> {
+        self.started = encoder;
+        self
     }
 
     /// Stop between frames, removing the unfinished output, once `flag` is set.
@@ -235,12 +244,21 @@ impl Sink for Video<'_> {
         if let Some(flag) = self.cancel {
             job = job.cancel_on(flag);
         }
-        let report = job.write(
-            &self.path,
-            &performance.animation,
-            self.audio,
-            &mut self.progress,
-        )?;
+        let report = match self.started.take() {
+            Some(e) => job.write_started(
+                &self.path,
+                &performance.animation,
+                self.audio,
+                e,
+                &mut self.progress,
+            ),
+            None => job.write(
+                &self.path,
+                &performance.animation,
+                self.audio,
+                &mut self.progress,
+            ),
+        }?;
         self.report = Some(report);
         Ok(())
     }

@@ -177,8 +177,66 @@ impl<'a> VideoJob<'a> {
         audio: Option<(&Audio, &Path)>,
         progress: &mut dyn FnMut(usize),
     ) -> Result<VideoReport> {
-        write(out, anim, self, audio, progress)
+        write(out, anim, self, audio, None, progress)
     }
+
+    /// [`write`](Self::write) into an encoder started beforehand by [`start_early`] for the
+    /// same output, settings, frame rate and audio path (one made for others is stopped
+    /// and a matching one started).
+    pub fn write_started(
+        &self,
+        out: &Path,
+        anim: &Animation,
+        audio: Option<(&Audio, &Path)>,
+        started: VideoEncoder,
+        progress: &mut dyn FnMut(usize),
+    ) -> Result<VideoReport> {
+        write(out, anim, self, audio, Some(started), progress)
+    }
+}
+
+/// The encoder's spec for a video of these settings at `fps` with the audio at `audio`.
+fn video_spec(w: u32, h: u32, fps: f64, quality: &Quality, audio: Option<&Path>) -> VideoSpec {
+    let (num, den) = fps_rational(fps);
+    let mut spec = VideoSpec::new(w, h, num, den);
+    spec.preset = quality.preset.clone();
+    spec.crf = quality.crf;
+    spec.x264_params = quality.params.clone();
+    spec.input = PixelFormat::Yuv420p;
+    if let Some(a) = audio {
+        spec = spec.with_audio(a);
+    }
+    spec
+}
+
+/// Starts ffmpeg for a video of `out` (with `settings`, at `fps`, the audio to be written
+/// to `audio` at about `expected_rate` Hz) before the speech and the animation exist, so
+/// that its start-up overlaps them ([`VideoEncoder::start_early`]); hand it to
+/// [`VideoJob::write_started`] or [`crate::Video::started`]. `None` when `out` is not a
+/// video or the encoder cannot start now: the write then starts one itself (and reports
+/// why it cannot).
+pub fn start_early(
+    out: &Path,
+    settings: &VideoSettings,
+    fps: f64,
+    audio: &Path,
+    expected_rate: u32,
+) -> Option<VideoEncoder> {
+    let wants_video = out
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| VIDEO_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()));
+    if !wants_video || settings.check().is_err() || !(fps.is_finite() && fps > 0.0) {
+        return None;
+    }
+    let spec = video_spec(
+        settings.width,
+        settings.height,
+        fps,
+        &settings.quality,
+        Some(audio),
+    );
+    VideoEncoder::start_early(spec, out, expected_rate).ok()
 }
 
 fn write(
@@ -186,6 +244,7 @@ fn write(
     anim: &Animation,
     job: &VideoJob,
     audio: Option<(&Audio, &Path)>,
+    started: Option<VideoEncoder>,
     progress: &mut dyn FnMut(usize),
 ) -> Result<VideoReport> {
     let (face, rig, field) = (
@@ -203,16 +262,16 @@ fn write(
         .is_some_and(|e| VIDEO_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()));
     let (w, h) = (ropts.width, ropts.height);
     let mut encoder = if wants_video {
-        let (num, den) = fps_rational(anim.fps);
-        let mut spec = VideoSpec::new(w, h, num, den);
-        spec.preset = quality.preset.clone();
-        spec.crf = quality.crf;
-        spec.x264_params = quality.params.clone();
-        spec.input = PixelFormat::Yuv420p;
-        if let Some(a) = audio_path {
-            spec = spec.with_audio(a);
-        }
-        match VideoEncoder::start(spec, out) {
+        let spec = video_spec(w, h, anim.fps, quality, audio_path);
+        // an encoder started early for this very video, or a fresh one
+        let start = match started {
+            Some(e) if e.spec() == &spec && e.output() == out => Ok(e),
+            other => {
+                drop(other); // stops an early ffmpeg made for another video
+                VideoEncoder::start(spec, out)
+            }
+        };
+        match start {
             Ok(enc) => Encoder::Video(enc),
             Err(oris_media::MediaError::FfmpegMissing { .. }) => {
                 ffmpeg_missing = true;
