@@ -772,3 +772,39 @@ fn a_frown_bunches_the_skin_between_the_brows_outward_and_raised_brows_do_not() 
     let g = &flat_field.linear[rig.linear.iter().position(|m| m.bunching > 0.0).unwrap()];
     assert_eq!(f.vertices, g.vertices);
 }
+
+#[test]
+fn the_chin_raiser_bunches_the_chin_boss_over_its_bone_instead_of_sinking_it() {
+    let (face, rig, field) = setup();
+    let rest = &face.mesh.positions;
+    let normals = face.mesh.vertex_normals(rest);
+    let chin = rig
+        .bones
+        .iter()
+        .position(|b| b.name == "mental_protuberance")
+        .expect("the default rig has a chin bone");
+    let slide = oris_face::bone::Slide::of(face, &rig.bones[chin..=chin]);
+    let over: Vec<usize> = (0..rest.len())
+        .filter(|&i| slide.weight(i) == 1.0)
+        .collect();
+    assert!(
+        over.len() > 30,
+        "{} vertices over the chin bone",
+        over.len()
+    );
+    let posed = field.evaluate(
+        rig,
+        &pose(rig, &[("mentalis_left", 1.0), ("mentalis_right", 1.0)]),
+    );
+    let mm = face.scale / 10.0;
+    let out: Vec<f32> = over
+        .iter()
+        .map(|&i| (posed[i] - rest[i]).dot(normals[i]) / mm)
+        .collect();
+    let (inward, outward) = out
+        .iter()
+        .fold((0.0f32, 0.0f32), |(a, b), &d| (a.min(d), b.max(d)));
+    // without the bone the chin sank 2.7 mm; over it nothing sinks, and the boss rises
+    assert!(inward > -0.05, "{inward:.2} mm into the chin");
+    assert!(outward > 0.8, "the chin boss rises {outward:.2} mm");
+}
