@@ -107,6 +107,38 @@ fn top(mean: &BTreeMap<String, f64>) -> (&str, f64) {
         .unwrap()
 }
 
+/// Every posture's mean probabilities, one line each, for a failure's message.
+fn report(got: &BTreeMap<String, Reading>) -> String {
+    got.iter()
+        .map(|(p, (mean, _))| format!("{p}: {mean:?}\n"))
+        .collect()
+}
+
+/// Each (posture, class) of `want` reads as its class: top-1 with at least `min`, 0.15 ahead
+/// of the runner-up, and on at least 5 of the 9 crops, not by one lucky crop.
+fn assert_reads_as(got: &BTreeMap<String, Reading>, want: &[(&str, &str)], min: f64) {
+    let report = report(got);
+    for &(posture, class) in want {
+        let (mean, wins) = &got[posture];
+        let (best, p) = top(mean);
+        assert_eq!(best, class, "{posture} reads as {best} ({p:.2})\n{report}");
+        let second = mean
+            .iter()
+            .filter(|(c, _)| c.as_str() != class)
+            .map(|(_, p)| *p)
+            .fold(0.0, f64::max);
+        assert!(
+            p >= min && p - second >= 0.15,
+            "{posture}: {p:.2} against {second:.2}\n{report}"
+        );
+        assert!(
+            wins[class] >= 5,
+            "{posture} tops {} of 9 crops\n{report}",
+            wins[class]
+        );
+    }
+}
+
 #[test]
 fn every_emotion_at_full_intensity_reads_as_itself_to_a_classifier_trained_on_photographs() {
     if !classifier() {
@@ -127,30 +159,7 @@ fn every_emotion_at_full_intensity_reads_as_itself_to_a_classifier_trained_on_ph
         repo("tools/expression-check/classify.js"),
     ];
     let got = read(&face_api, &postures);
-    let mut report = String::new();
-    for (p, (mean, _)) in &got {
-        report += &format!("{p}: {mean:?}\n");
-    }
-    for (posture, class) in want {
-        let (mean, wins) = &got[posture];
-        let (best, p) = top(mean);
-        assert_eq!(best, class, "{posture} reads as {best} ({p:.2})\n{report}");
-        // ahead of the runner-up by a margin, and on most of the nine crops, not by luck
-        let second = mean
-            .iter()
-            .filter(|(c, _)| c.as_str() != class)
-            .map(|(_, p)| *p)
-            .fold(0.0, f64::max);
-        assert!(
-            p >= 0.45 && p - second >= 0.15,
-            "{posture}: {p:.2} against {second:.2}\n{report}"
-        );
-        assert!(
-            wins[class] >= 5,
-            "{posture} tops {} of 9 crops\n{report}",
-            wins[class]
-        );
-    }
+    assert_reads_as(&got, &want, 0.45);
     // disgust: a negative expression, not neutral, happy or surprised
     let (mean, _) = &got["disgust"];
     let negative: f64 = ["angry", "fearful", "sad", "disgusted"]
@@ -193,29 +202,8 @@ fn the_emotions_two_classifiers_agree_on_read_as_themselves_to_the_second() {
     postures.push("fear");
     let fer = [python, repo("tools/expression-check/fer/classify.py")];
     let got = read(&fer, &postures);
-    let mut report = String::new();
-    for (p, (mean, _)) in &got {
-        report += &format!("{p}: {mean:?}\n");
-    }
-    for (posture, class) in want {
-        let (mean, wins) = &got[posture];
-        let (best, p) = top(mean);
-        assert_eq!(best, class, "{posture} reads as {best} ({p:.2})\n{report}");
-        let second = mean
-            .iter()
-            .filter(|(c, _)| c.as_str() != class)
-            .map(|(_, p)| *p)
-            .fold(0.0, f64::max);
-        assert!(
-            p >= 0.4 && p - second >= 0.15,
-            "{posture}: {p:.2} against {second:.2}\n{report}"
-        );
-        assert!(
-            wins[class] >= 5,
-            "{posture} tops {} of 9 crops\n{report}",
-            wins[class]
-        );
-    }
+    assert_reads_as(&got, &want, 0.4);
+    let report = report(&got);
     // fear: read as fear or as surprise, and more fear than a smile
     let (mean, _) = &got["fear"];
     let (best, p) = top(mean);
