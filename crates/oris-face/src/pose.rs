@@ -4,8 +4,9 @@
 //! ranges. Evaluation follows Edge & Maddock 2.1.3: every function's displacement is taken
 //! from the rest pose, each contraction clamped to its muscle's limit, and the displacements
 //! summed (so the result does not depend on the order of the muscles); beyond the paper, each
-//! muscle's pull into the head is taken off where the skin lies over bone ([`crate::bone`]). Two paths give the
-//! same positions: [`evaluate_direct`] runs every muscle formula on every vertex (the
+//! muscle's pull into the head is taken off where the skin lies over bone ([`crate::bone`])
+//! and the skin it squeezes bunches outward ([`crate::bulge`]), both per muscle at unit
+//! contraction. Two paths give the same positions: [`evaluate_direct`] runs every muscle formula on every vertex (the
 //! reference), [`PoseField`] precomputes each muscle's displacement field once per face,
 //! exploiting that it is linear in the contraction, and evaluates a pose as a sparse sum;
 //! the jaw, eyelids and eyeballs are rotations and stay exact per pose. It knows no
@@ -15,7 +16,7 @@ use crate::bone::Slide;
 use crate::bulge::Bulge;
 use crate::eye::{elevation_rotation, gaze_rotation, Eyelid};
 use crate::face::{Face, Part};
-use crate::rig::{ControlKind, Rig};
+use crate::rig::{BoundLinear, ControlKind, Rig};
 use glam::{Quat, Vec3};
 
 /// One value per control of a rig, in [`Rig::controls`] order.
@@ -163,23 +164,14 @@ pub fn evaluate_direct(face: &Face, rig: &Rig, pose: &Pose) -> Vec<Vec3> {
     // contraction (the bunching is taken per muscle: see `crate::bulge`)
     for (m, &k) in rig.linear.iter().zip(&d.linear) {
         if k > 0.0 {
-            let thickness = rig.skin_thickness * m.bunching * face.scale;
-            let unit = unit_field(face, Some((&bulge, thickness)), |i, p| {
-                if m.lips.admits(face.lip_side[i]) {
-                    slide.apply(i, m.muscle.displacement(p, 1.0))
-                } else {
-                    Vec3::ZERO
-                }
-            });
+            let unit = linear_unit(face, rig, &slide, &bulge, m);
             for (acc, u) in disp.iter_mut().zip(&unit) {
                 *acc += *u * k;
             }
         }
     }
     if d.sphincter > 0.0 {
-        let unit = unit_field(face, None, |i, p| {
-            slide.apply(i, rig.sphincter.displacement(p, 1.0))
-        });
+        let unit = sphincter_unit(face, rig, &slide);
         for (acc, u) in disp.iter_mut().zip(&unit) {
             *acc += *u * d.sphincter;
         }
@@ -234,8 +226,8 @@ pub struct Field {
 }
 
 impl Field {
-    fn build(face: &Face, bulge: Option<(&Bulge, f32)>, f: impl Fn(usize, Vec3) -> Vec3) -> Field {
-        let dense = unit_field(face, bulge, f);
+    /// The sparse form of a dense field.
+    fn from_dense(dense: &[Vec3]) -> Field {
         let mut field = Field::default();
         for (i, d) in dense.iter().enumerate() {
             if *d != Vec3::ZERO {
@@ -255,6 +247,27 @@ impl Field {
     pub fn is_empty(&self) -> bool {
         self.vertices.is_empty()
     }
+}
+
+/// A linear muscle's displacement of every vertex at unit contraction: its formula on the
+/// skin of its lip side, slid over the bones, with the bunching it causes.
+fn linear_unit(face: &Face, rig: &Rig, slide: &Slide, bulge: &Bulge, m: &BoundLinear) -> Vec<Vec3> {
+    let thickness = rig.skin_thickness * m.bunching * face.scale;
+    unit_field(face, Some((bulge, thickness)), |i, p| {
+        if m.lips.admits(face.lip_side[i]) {
+            slide.apply(i, m.muscle.displacement(p, 1.0))
+        } else {
+            Vec3::ZERO
+        }
+    })
+}
+
+/// The sphincter's displacement of every vertex at unit contraction (it does not bunch the
+/// skin: its protrusion already gives the lips their volume).
+fn sphincter_unit(face: &Face, rig: &Rig, slide: &Slide) -> Vec<Vec3> {
+    unit_field(face, None, |i, p| {
+        slide.apply(i, rig.sphincter.displacement(p, 1.0))
+    })
 }
 
 /// A skin function's displacement of every vertex at unit contraction: `f` on the skin,
@@ -315,20 +328,9 @@ impl PoseField {
         let linear = rig
             .linear
             .iter()
-            .map(|m| {
-                let thickness = rig.skin_thickness * m.bunching * face.scale;
-                Field::build(face, Some((&bulge, thickness)), |i, p| {
-                    if m.lips.admits(face.lip_side[i]) {
-                        slide.apply(i, m.muscle.displacement(p, 1.0))
-                    } else {
-                        Vec3::ZERO
-                    }
-                })
-            })
+            .map(|m| Field::from_dense(&linear_unit(face, rig, &slide, &bulge, m)))
             .collect();
-        let sphincter = Field::build(face, None, |i, p| {
-            slide.apply(i, rig.sphincter.displacement(p, 1.0))
-        });
+        let sphincter = Field::from_dense(&sphincter_unit(face, rig, &slide));
         let tongue = rig
             .tongue
             .iter()
