@@ -19,6 +19,13 @@ use std::time::Instant;
 
 const VIDEO_EXTENSIONS: [&str; 4] = ["mp4", "mov", "mkv", "m4v"];
 
+/// Whether `out` names a video file (by its extension, any case), not a folder of frames.
+fn is_video_path(out: &Path) -> bool {
+    out.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| VIDEO_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
+}
+
 /// fps as a rational the encoder takes (integers exactly; 29.97 as 30000/1001).
 pub fn fps_rational(fps: f64) -> (u32, u32) {
     if (fps - fps.round()).abs() < 1e-9 {
@@ -222,11 +229,7 @@ pub fn start_early(
     audio: &Path,
     expected_rate: u32,
 ) -> Option<VideoEncoder> {
-    let wants_video = out
-        .extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| VIDEO_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()));
-    if !wants_video || settings.check().is_err() || !(fps.is_finite() && fps > 0.0) {
+    if !is_video_path(out) || settings.check().is_err() || !(fps.is_finite() && fps > 0.0) {
         return None;
     }
     let spec = video_spec(
@@ -256,10 +259,7 @@ fn write(
     let audio_path = audio.map(|(_, p)| p);
     let audio = audio.map(|(a, _)| a);
     let mut ffmpeg_missing = false;
-    let wants_video = out
-        .extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| VIDEO_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()));
+    let wants_video = is_video_path(out);
     let (w, h) = (ropts.width, ropts.height);
     let mut encoder = if wants_video {
         let spec = video_spec(w, h, anim.fps, quality, audio_path);
