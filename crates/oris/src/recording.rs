@@ -440,11 +440,7 @@ pub fn align_recording(
         variants.push(p);
         models.push(WordModel {
             pronunciations: ids,
-            repeat: if is_filled_pause(w) {
-                FILLED_PAUSE_REPEAT
-            } else {
-                1
-            },
+            repeat: hold(w),
         });
     }
     let a = align(&model, &frames, &models, &Options::default())
@@ -465,25 +461,35 @@ pub fn align_recording(
     Ok(timed(&a, words, &variants, duration, notes))
 }
 
-/// How many HMMs in sequence each phone of a filled pause has (see [`is_filled_pause`]): 2,
-/// so that "uh" lasts at least 60 ms and "um" 120 ms, well under the few hundred ms a
-/// hesitation is held. With one, the aligner squeezed filled pauses into 30 ms beside
-/// silence that covered their voicing; 2 was the best of 1 to 6 on the six reference
-/// recordings (docs/alignment.md).
-const FILLED_PAUSE_REPEAT: usize = 2;
+/// The filled pauses and how long their phones are held (`assets/alignment/filled_pauses.toml`).
+const FILLED_PAUSES: &str = include_str!("../assets/alignment/filled_pauses.toml");
 
-/// Whether `word` is a filled pause ("uh", "um", "er", "hmm"): a hesitation whose sounds
-/// are held far longer than a word's.
-fn is_filled_pause(word: &str) -> bool {
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FilledPauses {
+    repeat: usize,
+    words: Vec<String>,
+}
+
+fn filled_pauses() -> &'static FilledPauses {
+    static F: std::sync::OnceLock<FilledPauses> = std::sync::OnceLock::new();
+    F.get_or_init(|| toml::from_str(FILLED_PAUSES).expect("the embedded filled_pauses.toml parses"))
+}
+
+/// How many HMMs in sequence each phone of `word` gets: the data file's `repeat` for a
+/// filled pause ("uh", "um", ...: a hesitation held far longer than a word), else 1.
+fn hold(word: &str) -> usize {
     let w: String = word
         .chars()
         .filter(|c| c.is_alphabetic())
         .collect::<String>()
         .to_lowercase();
-    matches!(
-        w.as_str(),
-        "uh" | "um" | "uhm" | "umm" | "er" | "erm" | "hmm" | "hm" | "mm" | "mmm"
-    )
+    let f = filled_pauses();
+    if f.words.iter().any(|p| *p == w) {
+        f.repeat.max(1)
+    } else {
+        1
+    }
 }
 
 /// Consecutive phones of an aligner, consecutive silences (empty labels) joined into one,
@@ -644,6 +650,16 @@ impl Speech {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn filled_pauses_are_held_from_the_data_file_and_words_are_not() {
+        assert_eq!(filled_pauses().repeat, 2);
+        assert_eq!(hold("Um,"), 2);
+        assert_eq!(hold("HMM"), 2);
+        assert_eq!(hold("uh-huh"), 1); // "uhhuh" is a word, not a hesitation
+        assert_eq!(hold("and"), 1);
+        assert_eq!(hold("umbrella"), 1);
+    }
 
     #[test]
     fn words_come_from_plain_text_and_from_word_labels() {
