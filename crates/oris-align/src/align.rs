@@ -36,6 +36,9 @@ pub struct Options {
     /// The loudness (0 = the recording's 10th percentile of c0, 1 = its 90th) above which
     /// silence costs [`Options::silence_loudness_cost`] per unit.
     pub silence_loudness_floor: f32,
+    /// The longest silence (frames) right before a word's first "p" or "b" that is taken
+    /// for the stop's closure and given to it ([`crate::closure`]); 0 keeps every silence.
+    pub closure_max_frames: usize,
     /// Back-pointers kept before the first garbage collection of those no live path
     /// reaches (then twice what survived); it bounds the search's memory, not its result.
     pub collect_after: usize,
@@ -50,6 +53,7 @@ impl Default for Options {
             // chosen on the six reference recordings (docs/alignment.md)
             silence_loudness_cost: 2.0,
             silence_loudness_floor: 0.2,
+            closure_max_frames: crate::closure::MAX_CLOSURE_FRAMES,
             collect_after: 1 << 16,
         }
     }
@@ -280,7 +284,18 @@ pub fn align(
             break;
         }
     }
-    Ok(collect(&graph, &result?, frames.len()))
+    let mut alignment = collect(&graph, &result?, frames.len());
+    let stops: Vec<u16> = crate::closure::BILABIAL_STOPS
+        .iter()
+        .filter_map(|p| model.mdef.ci_phone(p))
+        .collect();
+    crate::closure::closures_into_stops(
+        &mut alignment,
+        &stops,
+        silence,
+        options.closure_max_frames,
+    );
+    Ok(alignment)
 }
 
 /// The best path: each node entered, with its first frame and the path score at entry, and
@@ -479,6 +494,14 @@ impl hmm::Backpointer for Entry {
     }
 }
 
+/// A word's confidence (0..1) from its score (mean nats a frame below each frame's best
+/// senone): a mean of -2 nats halves it. On the six reference recordings the words of the
+/// right text have median scores of -1.5 to -4.3, those of a wrong text -5.4 to -9.4, so
+/// 0.2 (-4.6) lies between (docs/alignment.md).
+pub(crate) fn confidence(score: f32) -> f32 {
+    (0.5 * score * std::f32::consts::LN_2).exp().clamp(0.0, 1.0)
+}
+
 /// Phones and words from the entries of the best path.
 fn collect(graph: &Graph, path: &(Vec<Entry>, f64), frames: usize) -> Alignment {
     let (entries, final_score) = path;
@@ -549,13 +572,7 @@ fn collect(graph: &Graph, path: &(Vec<Entry>, f64), frames: usize) -> Alignment 
     }
     for w in &mut words {
         w.score /= (w.end - w.start).max(1) as f32;
-        // a mean of -2 nats per frame below the best senone (any phone's, context-free
-        // ones included) halves the confidence: on the six reference recordings the words
-        // of the right text have median scores of -1.5 to -4.3, those of a wrong text
-        // -5.4 to -9.4, so 0.2 (-4.6) lies between (docs/alignment.md)
-        w.confidence = (0.5 * w.score * std::f32::consts::LN_2)
-            .exp()
-            .clamp(0.0, 1.0);
+        w.confidence = confidence(w.score);
     }
     Alignment {
         phones,

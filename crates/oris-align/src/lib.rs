@@ -10,6 +10,7 @@
 //! formats of transcripts; it reads the model's files and nothing else.
 
 pub mod align;
+pub mod closure;
 pub mod compare;
 pub mod dtw;
 pub mod frontend;

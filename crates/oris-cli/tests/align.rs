@@ -104,17 +104,25 @@ fn real_recordings_align_within_a_frame_of_the_reference() {
         bilabials >= 98.0,
         "{bilabials}% of p/b/m onsets within 40 ms"
     );
-    // every other recording aligns (pocketsphinx 5 fails on cold_corpus), its median
-    // within two frames
-    for name in [
-        "mfa-cold_corpus",
-        "mfa-cold_corpus3",
-        "mfa-michael",
-        "praatio-bobby",
-        "praatio-mary",
+    // every other recording aligns (pocketsphinx 5 fails on cold_corpus), each within
+    // a little of what it reached (docs/alignment.md's table; the two long cold ones are
+    // the next test's): the worst median, p90 (ms), share within 20 ms and share of p/b/m
+    // onsets within 40 ms (%)
+    for (name, at_most_median, at_most_p90, at_least_20, at_least_pbm) in [
+        ("mfa-michael", 10.0, 40.0, 88.0, 100.0),
+        ("praatio-bobby", 18.5, 33.0, 71.0, 66.0),
+        ("praatio-mary", 24.0, 53.0, 45.0, 100.0),
+        ("promo-mary1", 15.5, 45.5, 56.0, 50.0),
+        ("phonlab-im_twelve", 17.5, 71.5, 62.0, 100.0),
     ] {
-        let (median, ..) = agreement(&align(name));
-        assert!(median <= 25.0, "{name}: median {median} ms");
+        let (median, p90, within20, bilabials) = agreement(&align(name));
+        assert!(median <= at_most_median, "{name}: median {median} ms");
+        assert!(p90 <= at_most_p90, "{name}: p90 {p90} ms");
+        assert!(within20 >= at_least_20, "{name}: {within20}% within 20 ms");
+        assert!(
+            bilabials >= at_least_pbm,
+            "{name}: {bilabials}% of p/b/m onsets within 40 ms"
+        );
     }
     // the TextGrid has both tiers, ARPAbet with stress, the words in order
     let tg = std::fs::read_to_string(tmp("praatio-bobby.TextGrid")).unwrap();
@@ -147,11 +155,17 @@ fn conversational_recordings_keep_their_filled_pauses_and_loud_frames_out_of_sil
         bilabials >= 80.0,
         "mfa-cold_corpus: {bilabials}% of p/b/m onsets"
     );
-    let (_, p90, within20, _) = agreement(&align("mfa-cold_corpus3"));
+    // the closure of "p" in "probably", twice heard as a pause, is the p's again (it was
+    // 78.6% of p/b/m onsets before oris_align::closure, 79.0% within 20 ms)
+    let (_, p90, within20, bilabials) = agreement(&align("mfa-cold_corpus3"));
     assert!(p90 <= 60.0, "mfa-cold_corpus3: p90 {p90} ms");
     assert!(
-        within20 >= 79.0,
+        within20 >= 79.2,
         "mfa-cold_corpus3: {within20}% within 20 ms"
+    );
+    assert!(
+        bilabials >= 92.0,
+        "mfa-cold_corpus3: {bilabials}% of p/b/m onsets"
     );
 }
 
