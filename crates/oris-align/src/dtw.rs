@@ -74,20 +74,23 @@ impl Distance {
                 .map(|(a, b)| (a - b) * (a - b))
                 .sum::<f32>()
                 .sqrt(),
-            Distance::Cosine => {
-                let (mut xy, mut xx, mut yy) = (0f32, 0f32, 0f32);
-                for (a, b) in x.iter().zip(y) {
-                    xy += a * b;
-                    xx += a * a;
-                    yy += b * b;
-                }
-                if xx <= 0.0 || yy <= 0.0 {
-                    1.0
-                } else {
-                    (1.0 - xy / (xx * yy).sqrt()).max(0.0)
-                }
-            }
+            Distance::Cosine => cosine(dot(x, y), dot(x, x), dot(y, y)),
         }
+    }
+}
+
+/// The sum of `x[k] * y[k]`, in order (so a frame's squared norm computed once is the same
+/// bits as computed beside every product).
+fn dot(x: &[f32], y: &[f32]) -> f32 {
+    x.iter().zip(y).fold(0f32, |s, (a, b)| s + a * b)
+}
+
+/// The cosine distance from a dot product and the two squared norms.
+fn cosine(xy: f32, xx: f32, yy: f32) -> f32 {
+    if xx <= 0.0 || yy <= 0.0 {
+        1.0
+    } else {
+        (1.0 - xy / (xx * yy).sqrt()).max(0.0)
     }
 }
 
@@ -206,6 +209,20 @@ pub fn dtw<const D: usize>(
     if cells > MAX_CELLS {
         return Err(DtwError::TooLarge { cells });
     }
+    // the cosine's squared norms once per frame, not once per cell
+    let norms = |s: &[[f32; D]]| -> Vec<f32> {
+        match distance {
+            Distance::Cosine => s.iter().map(|f| dot(f, f)).collect(),
+            Distance::Euclidean => Vec::new(),
+        }
+    };
+    let (norm_a, norm_b) = (norms(a), norms(b));
+    let cell = |i: usize, j: usize| -> f32 {
+        match distance {
+            Distance::Cosine => cosine(dot(&a[i], &b[j]), norm_a[i], norm_b[j]),
+            Distance::Euclidean => distance.between(&a[i], &b[j]),
+        }
+    };
     let mut from = vec![FROM_DIAGONAL; n * width];
     let mut prev = vec![f64::INFINITY; width];
     let mut cur = vec![f64::INFINITY; width];
@@ -214,7 +231,7 @@ pub fn dtw<const D: usize>(
     for i in 0..n {
         let (lo, hi) = row_range(i, n, m, w);
         for j in lo..=hi {
-            let d = distance.between(&a[i], &b[j]) as f64;
+            let d = cell(i, j) as f64;
             let up = |jj: usize| {
                 if i > 0 && jj >= prev_lo && jj <= prev_hi {
                     prev[jj - prev_lo]
@@ -275,10 +292,7 @@ pub fn dtw<const D: usize>(
         }
     }
     path.reverse();
-    let local: Vec<f32> = path
-        .iter()
-        .map(|&(i, j)| distance.between(&a[i], &b[j]))
-        .collect();
+    let local: Vec<f32> = path.iter().map(|&(i, j)| cell(i, j)).collect();
     let total = local.iter().map(|&d| d as f64).sum();
     Ok(Warp {
         n,

@@ -494,7 +494,10 @@ fn hold(word: &str) -> usize {
 
 /// Consecutive phones of an aligner, consecutive silences (empty labels) joined into one,
 /// the last ending at the audio's end.
-fn gap_free(phones: impl Iterator<Item = AlignedPhone>, duration: f64) -> Vec<AlignedPhone> {
+pub(crate) fn gap_free(
+    phones: impl Iterator<Item = AlignedPhone>,
+    duration: f64,
+) -> Vec<AlignedPhone> {
     let mut out: Vec<AlignedPhone> = Vec::new();
     for p in phones {
         match out.last_mut() {

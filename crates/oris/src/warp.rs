@@ -32,11 +32,11 @@
 //! it is coarser than the HMM aligner of [`crate::recording`] for English (see
 //! docs/alignment.md, "Other languages: dynamic time warping").
 
-use crate::recording::{words_of_text, AlignedPhone, AlignedSpeech, AlignedWord};
+use crate::recording::{gap_free, words_of_text, AlignedPhone, AlignedSpeech, AlignedWord};
 use crate::synth::{place_words, Synthesis, Synthesizer};
 use crate::{Error, Result};
 use oris_align::dtw::{self, cepstral_features, Distance, DtwError, Warp};
-use oris_align::frontend::{resample, FeatParams, FrontEnd, Transform, N_CEP};
+use oris_align::frontend::{resample, FeatParams, FrontEnd, N_CEP};
 use oris_media::Audio;
 use oris_speech::pronounce::{normalise, Lexicon};
 use oris_speech::speech::Label;
@@ -73,18 +73,15 @@ impl Default for WarpOptions {
     }
 }
 
+/// The en-us model's `feat.params` (Debian's `pocketsphinx-en-us`, BSD), as the model
+/// ships it: the warp needs no model installed, but its cepstra are the aligner's.
+const EN_US_FEAT_PARAMS: &str = include_str!("../assets/alignment/en-us-feat.params");
+
 /// The front end's parameters: sphinxbase's defaults with the en-us model's filter bank,
-/// transform and lifter (its `feat.params`), batch CMN.
+/// transform and lifter (its `feat.params`, read as the aligner reads the model's), batch
+/// CMN.
 pub fn feat_params() -> FeatParams {
-    FeatParams {
-        lower_freq: 130.0,
-        upper_freq: 6800.0,
-        n_filters: 25,
-        lifter: 22,
-        transform: Transform::Dct,
-        cmn: oris_align::frontend::Cmn::Batch,
-        ..FeatParams::default()
-    }
+    FeatParams::parse(EN_US_FEAT_PARAMS).expect("the embedded en-us feat.params parses")
 }
 
 /// 13 cepstra per 10 ms frame of samples in [-1, 1] at `rate` Hz (before any CMN).
@@ -216,42 +213,39 @@ pub fn align_by_synthesis_with(
     let at_start = |t: f64| seconds(starts[frame_of(t)]);
     let at_end = |t: f64| seconds(ends[frame_of(t)]);
 
-    // phones, in the recording's time, silences empty, gap-free over 0..duration
-    let mut phones: Vec<AlignedPhone> = Vec::new();
-    let mut dropped = 0usize;
-    let mut push = |phones: &mut Vec<AlignedPhone>, start: f64, end: f64, label: String| {
-        if let Some(prev) = phones.last_mut() {
-            if prev.label.is_empty() && label.is_empty() {
-                prev.end = end.max(prev.end);
-                return;
-            }
-        }
-        if end > start {
-            phones.push(AlignedPhone { start, end, label });
-        } else if !label.is_empty() {
-            dropped += 1;
-        }
-    };
+    // phones, in the recording's time, silences empty (a gap is silence), then gap-free
+    // over 0..duration as the aligner's; a phone warped onto no time is left out
+    let mut spans: Vec<AlignedPhone> = Vec::new();
     let mut t = 0.0;
     for (ps, pe, label) in &s.phones {
         let (start, end) = (at_start(*ps).max(t), at_end(*pe).max(t));
         if start > t {
-            push(&mut phones, t, start, String::new());
+            spans.push(AlignedPhone {
+                start: t,
+                end: start,
+                label: String::new(),
+            });
         }
         let label = if is_pause(label) {
             String::new()
         } else {
             label.clone()
         };
-        push(&mut phones, start, end, label);
+        spans.push(AlignedPhone { start, end, label });
         t = end.max(t);
     }
     if t < duration {
-        push(&mut phones, t, duration, String::new());
+        spans.push(AlignedPhone {
+            start: t,
+            end: duration,
+            label: String::new(),
+        });
     }
-    if let Some(last) = phones.last_mut() {
-        last.end = duration;
-    }
+    let dropped = spans
+        .iter()
+        .filter(|p| p.end <= p.start && !p.label.is_empty())
+        .count();
+    let phones = gap_free(spans.into_iter().filter(|p| p.end > p.start), duration);
 
     // words: on the synthesis's phones, counted by the synthesizer saying them one by one
     let labels: Vec<Label> = s
@@ -336,6 +330,7 @@ pub fn align_by_synthesis_with(
                 &a,
                 &b,
                 k0.saturating_sub(a0)..k1.max(k0 + 1).saturating_sub(a0),
+                options.distance,
             );
             AlignedWord {
                 start: at_start(pw.start),
@@ -410,17 +405,30 @@ fn without_pauses(c: &[[f32; N_CEP]], b0: usize, b1: usize) -> Vec<usize> {
 }
 
 /// The mean cosine distance of the matched frames along the path over synthesis frames
-/// `range` (1 when the range has none).
-fn cosine_along(w: &Warp, a: &[[f32; 13]], b: &[[f32; 13]], range: std::ops::Range<usize>) -> f64 {
-    let (mut sum, mut count) = (0f64, 0usize);
-    for &(i, j) in w.path.iter().filter(|(i, _)| range.contains(i)) {
-        sum += Distance::Cosine.between(&a[i], &b[j]) as f64;
-        count += 1;
-    }
-    if count == 0 {
+/// `range` (1 when the range has none): the warp's own distances when it warped by
+/// `distance` cosine, else computed.
+fn cosine_along(
+    w: &Warp,
+    a: &[[f32; 13]],
+    b: &[[f32; 13]],
+    range: std::ops::Range<usize>,
+    distance: Distance,
+) -> f64 {
+    let d = if distance == Distance::Cosine {
+        w.mean_distance(range)
+    } else {
+        let d: Vec<f64> = w
+            .path
+            .iter()
+            .filter(|(i, _)| range.contains(i))
+            .map(|&(i, j)| Distance::Cosine.between(&a[i], &b[j]) as f64)
+            .collect();
+        d.iter().sum::<f64>() / d.len() as f64
+    };
+    if d.is_nan() {
         1.0
     } else {
-        sum / count as f64
+        d
     }
 }
 
