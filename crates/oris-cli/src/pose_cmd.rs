@@ -4,7 +4,7 @@ use crate::character_args::{parse_size, parse_view, FaceArgs, LibraryArgs};
 use crate::posture_args::PostureArgs;
 use anyhow::Result;
 use clap::Args;
-use oris::render::{render, RenderOptions};
+use oris::render::render;
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -61,7 +61,7 @@ pub fn run(a: PoseArgs) -> Result<()> {
         }
     }
     if let Some(png) = &png {
-        let opts = RenderOptions::new(a.size.0, a.size.1);
+        let opts = character.render_options(a.size.0, a.size.1);
         let camera = character.camera(view, opts.aspect(), framing);
         let img = render(&character.face.mesh, &positions, &camera, &opts);
         oris::write_png(&img, png)?;

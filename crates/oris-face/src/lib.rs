@@ -19,6 +19,7 @@ pub mod datafile;
 pub mod description;
 pub mod eye;
 pub mod face;
+pub mod folds;
 pub mod jaw;
 pub mod measure;
 pub mod muscle;

@@ -7,6 +7,9 @@
 
 #![warn(missing_docs)]
 
+pub mod folds;
+pub use folds::{FoldMap, FoldVertex};
+
 use glam::{Vec2, Vec3};
 use std::fmt::Write as _;
 

@@ -197,6 +197,23 @@ impl Camera {
         let fov = self.fov_y_deg.clamp(1.0, 170.0).to_radians();
         1.0 / (fov * 0.5).tan()
     }
+
+    /// Where `p` lands on a `width` x `height` image (pixels from the top left, as the
+    /// renderer projects it), or `None` behind the near plane.
+    pub fn project(&self, p: Vec3, width: u32, height: u32) -> Option<glam::Vec2> {
+        let b = self.basis();
+        let q = p - self.eye;
+        let (x, y, z) = (q.dot(b.right), q.dot(b.up), q.dot(b.back));
+        if z > -Camera::NEAR_CM {
+            return None;
+        }
+        let f = self.focal() * height as f32 * 0.5;
+        let iz = 1.0 / -z;
+        Some(glam::Vec2::new(
+            width as f32 * 0.5 + x * iz * f,
+            height as f32 * 0.5 - y * iz * f,
+        ))
+    }
 }
 
 #[cfg(test)]

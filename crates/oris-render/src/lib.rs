@@ -26,6 +26,7 @@
 #![warn(missing_docs)]
 mod adaptive;
 pub mod camera;
+pub mod folds;
 pub mod png;
 mod raster;
 mod resolve;
@@ -34,6 +35,7 @@ pub mod sheet;
 
 pub use adaptive::Renderer;
 pub use camera::{Camera, ParseViewError, View};
+pub use folds::Folds;
 pub use png::{png_bytes, write_png_atomic, WritePngError};
 pub use shade::{Look, Palette};
 pub use sheet::contact_sheet;
@@ -60,6 +62,8 @@ pub struct RenderOptions {
     pub background: [u8; 3],
     /// The look of each material; the back side of any triangle uses the `Cavity` look.
     pub palette: Palette,
+    /// How squeezed skin folds, and where (see [`folds`]); `None` draws the skin smooth.
+    pub folds: Option<Folds>,
 }
 
 impl Default for RenderOptions {
@@ -70,6 +74,7 @@ impl Default for RenderOptions {
             supersample: 3,
             background: [206, 210, 216],
             palette: Palette::default(),
+            folds: None,
         }
     }
 }
@@ -249,8 +254,15 @@ pub(crate) fn render_at_rate(
         .into_iter()
         .map(to_cam)
         .collect();
-    let proj = Projection::new(camera, sw, sh);
-    let tris = raster::prepare(&mesh.triangles, &cam_pos, &cam_n, &proj, |t, back| {
+    let proj = Projection {
+        per_pixel: s as f32,
+        ..Projection::new(camera, sw, sh)
+    };
+    let mut fold_attrs = Vec::new();
+    if let Some(f) = &opts.folds {
+        folds::FoldField::default().vertex_attributes(mesh, positions, f, to_cam, &mut fold_attrs);
+    }
+    let tris = raster::prepare(&mesh.triangles, &cam_pos, &cam_n, &fold_attrs, &proj, |t, back| {
         if back {
             Material::Cavity as u8
         } else {
@@ -269,6 +281,7 @@ pub(crate) fn render_at_rate(
         background: opts.background,
         bg_linear: Vec3::from(opts.background.map(shade::srgb_to_linear)),
         rate,
+        folds: opts.folds.clone(),
     };
     let band_rows = BAND_PIXEL_ROWS * s;
     let bins = raster::bin(&tris, sw, sh, band_rows);
@@ -305,7 +318,7 @@ pub fn triangle_ids(
     let cam_pos: Vec<Vec3> = positions.iter().map(|&p| to_cam(p - camera.eye)).collect();
     let cam_n = vec![Vec3::Z; positions.len()];
     let proj = Projection::new(camera, width, height);
-    let tris = raster::prepare(&mesh.triangles, &cam_pos, &cam_n, &proj, |_, _| 0);
+    let tris = raster::prepare(&mesh.triangles, &cam_pos, &cam_n, &[], &proj, |_, _| 0);
     let bins = raster::bin(&tris, width, height, BAND_PIXEL_ROWS);
     let mut band = Band::new(width, BAND_PIXEL_ROWS);
     for (b, list) in bins.iter().enumerate() {

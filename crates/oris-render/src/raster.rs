@@ -51,6 +51,9 @@ pub(crate) struct Tri {
     pub look: u8,
     /// The mesh triangle this one was clipped from.
     pub source: u32,
+    /// Per vertex the fold attributes (`crate::folds`), when the triangle is skin with
+    /// a fold at one of its vertices.
+    pub fold: Option<[[f32; 5]; 3]>,
 }
 
 /// Where camera space lands on the (supersampled) image.
@@ -60,6 +63,8 @@ pub(crate) struct Projection {
     pub cy: f32,
     /// Focal length in pixels.
     pub f: f32,
+    /// Samples per output pixel along each axis (the folds' level of detail).
+    pub per_pixel: f32,
 }
 
 impl Projection {
@@ -68,6 +73,7 @@ impl Projection {
             cx: width as f32 * 0.5,
             cy: height as f32 * 0.5,
             f: camera.focal() * height as f32 * 0.5,
+            per_pixel: 1.0,
         }
     }
 }
@@ -76,6 +82,7 @@ impl Projection {
 struct ClipVert {
     p: Vec3,
     n: Vec3,
+    fold: [f32; 5],
 }
 
 /// Camera-space triangles of the mesh, clipped, projected and set up.
@@ -85,6 +92,7 @@ pub(crate) fn prepare(
     triangles: &[[u32; 3]],
     cam_pos: &[Vec3],
     cam_n: &[Vec3],
+    fold: &[[f32; 5]],
     proj: &Projection,
     look_of: impl Fn(usize, bool) -> u8,
 ) -> Vec<Tri> {
@@ -95,6 +103,7 @@ pub(crate) fn prepare(
         let v = tri.map(|i| ClipVert {
             p: cam_pos[i as usize],
             n: cam_n[i as usize],
+            fold: fold.get(i as usize).copied().unwrap_or([0.0; 5]),
         });
         poly.clear();
         if v.iter().all(|c| c.p.z <= near) {
@@ -112,6 +121,7 @@ pub(crate) fn prepare(
                     poly.push(ClipVert {
                         p: a.p.lerp(b.p, s),
                         n: a.n.lerp(b.n, s),
+                        fold: std::array::from_fn(|k| a.fold[k] + (b.fold[k] - a.fold[k]) * s),
                     });
                 }
             }
@@ -186,6 +196,10 @@ fn setup(v: [ClipVert; 3], proj: &Projection, look_of: &dyn Fn(bool) -> u8) -> O
         l0[1] * invz[0] + l1[1] * invz[1] - (l0[1] + l1[1]) * invz[2],
         invz[0],
     ];
+    let look = look_of(back);
+    let folded = !back
+        && look == oris_mesh::Material::Skin as u8
+        && verts.iter().any(|v| v.fold[1] != 0.0);
     Some(Tri {
         fx,
         fy,
@@ -197,8 +211,18 @@ fn setup(v: [ClipVert; 3], proj: &Projection, look_of: &dyn Fn(bool) -> u8) -> O
         x0: px[0],
         y0: py[0],
         d,
-        look: look_of(back),
+        look,
         source: 0,
+        fold: folded
+            .then(|| {
+                let k = crate::folds::detail(verts.map(|v| v.fold[0]), px, py, proj.per_pixel);
+                verts.map(|v| {
+                    let mut f = v.fold;
+                    f[1] *= k;
+                    f
+                })
+            })
+            .filter(|f| f.iter().any(|v| v[1] != 0.0)),
     })
 }
 
@@ -334,6 +358,7 @@ mod tests {
             cx: 8.0,
             cy: 8.0,
             f: 8.0,
+            per_pixel: 1.0,
         }
     }
 
@@ -348,7 +373,7 @@ mod tests {
             Vec3::new(-0.5, 0.5, z),
         ];
         let n = vec![Vec3::Z; 4];
-        let tris = prepare(&[[0, 1, 2], [0, 2, 3]], &pos, &n, &proj(), |_, b| b as u8);
+        let tris = prepare(&[[0, 1, 2], [0, 2, 3]], &pos, &n, &[], &proj(), |_, b| b as u8);
         assert_eq!(tris.len(), 2);
         assert!(tris.iter().all(|t| t.look == 0), "both seen from the front");
         let bins = bin(&tris, 16, 16, 16);
@@ -366,7 +391,7 @@ mod tests {
             Vec3::new(1.0, -1.0, -2.0),
             Vec3::new(0.0, 1.0, 1.0),
         ]);
-        let tris = prepare(&t, &p, &n, &proj(), |_, _| 0);
+        let tris = prepare(&t, &p, &n, &[], &proj(), |_, _| 0);
         assert_eq!(tris.len(), 2, "a quad after clipping, fanned");
         for tri in &tris {
             assert!(tri
@@ -375,7 +400,7 @@ mod tests {
                 .all(|&z| z > 0.0 && z <= 1.0 / Camera::NEAR_CM + 1.0));
         }
         let (t, p, n) = flat([Vec3::new(0.0, 0.0, 1.0); 3]);
-        assert!(prepare(&t, &p, &n, &proj(), |_, _| 0).is_empty());
+        assert!(prepare(&t, &p, &n, &[], &proj(), |_, _| 0).is_empty());
     }
 
     #[test]
@@ -385,7 +410,7 @@ mod tests {
             Vec3::new(0.4, -0.6, -1.5),
             Vec3::new(0.1, 0.8, -2.0),
         ]);
-        let tri = prepare(&t, &p, &n, &proj(), |_, _| 0)[0];
+        let tri = prepare(&t, &p, &n, &[], &proj(), |_, _| 0)[0];
         for k in 0..3 {
             let (x, y) = (tri.fx[k] as f32 / SUB, tri.fy[k] as f32 / SUB);
             let ev = |pl: [f32; 3]| pl[2] + pl[0] * (x - tri.x0) + pl[1] * (y - tri.y0);

@@ -36,6 +36,8 @@ pub(crate) struct Resolver<'a> {
     pub background: [u8; 3],
     pub bg_linear: Vec3,
     pub rate: Rate,
+    /// How squeezed skin folds.
+    pub folds: Option<crate::Folds>,
 }
 
 impl Resolver<'_> {
@@ -50,7 +52,15 @@ impl Resolver<'_> {
         // Perspective-correct: weight the screen barycentrics by 1/depth; the
         // normal is renormalised, so the weights need not sum to one.
         let n = t.n[0] * (l0 * t.invz[0]) + t.n[1] * (l1 * t.invz[1]) + t.n[2] * (l2 * t.invz[2]);
-        let n = n.normalize_or(t.face_n);
+        let mut n = n.normalize_or(t.face_n);
+        if let (Some(f), Some(folds)) = (&t.fold, &self.folds) {
+            let w = [l0 * t.invz[0], l1 * t.invz[1], l2 * t.invz[2]];
+            let sum = w[0] + w[1] + w[2];
+            if sum > 0.0 {
+                let a = std::array::from_fn(|k| (f[0][k] * w[0] + f[1][k] * w[1] + f[2][k] * w[2]) / sum);
+                n = crate::folds::perturb(n, a, folds);
+            }
+        }
         shade::shade(&self.looks[t.look as usize], &self.lights, &self.halves, n)
     }
 

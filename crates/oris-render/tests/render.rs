@@ -39,6 +39,7 @@ fn flat_opts(size: u32) -> RenderOptions {
         supersample: 3,
         background: [1, 2, 3],
         palette,
+        folds: None,
     }
 }
 

@@ -12,7 +12,9 @@ use oris_face::description::FaceDescription;
 use oris_face::rig::{RigSpec, DEFAULT_RIG};
 use oris_face::{Face, PoseField, Rig};
 use oris_mesh::TriMesh;
-use oris_render::{Camera, View};
+use oris_mesh::FoldMap;
+use oris_render::{Camera, Folds, RenderOptions, View};
+use std::sync::Arc;
 use oris_speech::expression::Expressions;
 use oris_speech::phoneme::Inventory;
 use oris_speech::timeline::{Coarticulation, Library};
@@ -60,6 +62,8 @@ pub struct Character {
     pub inventory: &'static Inventory,
     /// The coarticulation table.
     pub coarticulation: Coarticulation,
+    /// Where the rig's skin folds, per vertex (empty when the rig has no `[[fold]]`).
+    pub folds: Arc<FoldMap>,
 }
 
 pub(crate) fn read(path: &Path) -> Result<String> {
@@ -162,7 +166,9 @@ impl Character {
             ))
         })?;
         let field = PoseField::new(&face, &rig);
+        let folds = Arc::new(oris_face::folds::fold_map(&face, &rig.folds));
         Ok(Character {
+            folds,
             face,
             rig,
             field,
@@ -174,6 +180,15 @@ impl Character {
             inventory: Inventory::dectalk(),
             coarticulation: Coarticulation::embedded(),
         })
+    }
+
+    /// How to render this face at `width` x `height`: the renderer's defaults, with the
+    /// rig's skin folds.
+    pub fn render_options(&self, width: u32, height: u32) -> RenderOptions {
+        RenderOptions {
+            folds: (!self.folds.is_empty()).then(|| Folds::new(self.folds.clone())),
+            ..RenderOptions::new(width, height)
+        }
     }
 
     /// What the timeline reads: visemes and keep rules bound to the rig, inventory,

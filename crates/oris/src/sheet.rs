@@ -11,7 +11,7 @@ use crate::measure::viseme_poses;
 use image::RgbImage;
 use oris_face::rig::ControlKind;
 use oris_face::Pose;
-use oris_render::{contact_sheet, render, RenderOptions, View};
+use oris_render::{contact_sheet, render, View};
 use oris_speech::viseme::{blend, BlendMode};
 
 /// The poses of a sheet, labelled, and its title: `what` is muscles, controls, emotions,
@@ -170,7 +170,7 @@ pub fn render_positions_sheet(
     if !(64..=2048).contains(&tile) || !(1..=20).contains(&columns) {
         return Err(Error::input("--tile must be 64..2048 and --columns 1..20"));
     }
-    let opts = RenderOptions::new(tile, tile);
+    let opts = character.render_options(tile, tile);
     let camera = character.camera(view, 1.0, framing);
     let tiles: Vec<_> = faces
         .iter()

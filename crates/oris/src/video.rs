@@ -156,7 +156,7 @@ impl<'a> VideoJob<'a> {
         );
         let ropts = RenderOptions {
             supersample: settings.supersample.clamp(1, 4),
-            ..RenderOptions::new(settings.width, settings.height)
+            ..character.render_options(settings.width, settings.height)
         };
         VideoJob {
             character,

@@ -94,6 +94,8 @@ pub struct Rig {
     /// The soft tissue's thickness, reference cm (0: skin a muscle squeezes stays flat; see
     /// [`crate::bulge`]).
     pub skin_thickness: f32,
+    /// Where squeezed skin folds into fine wrinkles (drawn, not moved; see [`crate::folds`]).
+    pub folds: Vec<crate::folds::Fold>,
 }
 
 impl Rig {
@@ -152,13 +154,14 @@ impl RigSpec {
             max_pitch,
             bones,
             skin_thickness: t,
+            folds: crate::folds::bind(&self.fold, face, source_name)?,
         })
     }
 }
 
 impl PointSpec {
     /// The point's position on `face`: its landmarks' mean plus the offset scaled to the face.
-    fn resolve(&self, face: &Face) -> Result<Vec3, String> {
+    pub(crate) fn resolve(&self, face: &Face) -> Result<Vec3, String> {
         let get = |n: &str| {
             face.landmark_position(n)
                 .ok_or_else(|| format!("unknown landmark '{n}'"))

@@ -228,6 +228,60 @@ pub struct RigSpec {
     /// The skin's own properties (flat skin when absent).
     #[serde(default)]
     pub skin: SkinSpec,
+    /// Where squeezed skin folds into fine wrinkles (nowhere when absent).
+    #[serde(default)]
+    pub fold: Vec<FoldSpec>,
+}
+
+/// A region where squeezed skin folds into fine wrinkles (`[[fold]]`), beyond the paper:
+/// forehead lines, the frown's furrows, crow's feet. The folds are drawn (see
+/// `crate::folds`); they do not move the skin.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FoldSpec {
+    /// The region's name.
+    pub name: String,
+    /// Written for the subject's left side (name ending in `_left`) and mirrored.
+    #[serde(default)]
+    pub symmetric: bool,
+    /// Its centre.
+    pub at: PointSpec,
+    /// Reference cm: full weight within half of it, fading to none at it.
+    pub radius: f32,
+    /// `parallel` (straight folds across `across`) or `radial` (folds fanning out from
+    /// `at` toward `toward`, the skin squeezed around it).
+    pub pattern: FoldPattern,
+    /// The direction the skin is squeezed in to fold, for `parallel` (+x the subject's left,
+    /// +y up, +z out of the face).
+    #[serde(default)]
+    pub across: Option<[f32; 3]>,
+    /// The middle of the fan, for `radial`.
+    #[serde(default)]
+    pub toward: Option<[f32; 3]>,
+    /// Half the fan's angle, degrees, for `radial` (0..180).
+    #[serde(default)]
+    pub fan_deg: Option<f32>,
+    /// Reference cm between neighbouring creases (for `radial`, at half the radius).
+    pub spacing: f32,
+    /// Where the creases lie, in creases: 0 puts one through `at`, 0.5 puts `at` halfway
+    /// between two (0 when absent).
+    #[serde(default)]
+    pub phase: f32,
+    /// How deep they fold, 0..1 (1 when absent).
+    #[serde(default = "one")]
+    pub depth: f32,
+    /// What the folds are, in words.
+    pub does: String,
+}
+
+/// How the folds of a [`FoldSpec`] run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FoldPattern {
+    /// Straight and parallel.
+    Parallel,
+    /// Fanning out from the centre.
+    Radial,
 }
 
 fn jaw_reach() -> f32 {
@@ -260,7 +314,7 @@ impl RigSpec {
 }
 
 /// Whether `name` is written for the subject's left side (ends in `_left`).
-pub(super) fn is_left(name: &str) -> bool {
+pub(crate) fn is_left(name: &str) -> bool {
     matches!(side_stem(name), Some((_, Side::Left)))
 }
 
@@ -271,7 +325,7 @@ pub(super) fn is_left(name: &str) -> bool {
 /// on every name in `assets/rigs/default.toml` and the default face description (all end in
 /// their side, at most once); they differ only for a name with `_left` inside it
 /// (`a_left_b`), which `replace` rewrote and this keeps.
-pub(super) fn mirror_name(s: &str) -> String {
+pub(crate) fn mirror_name(s: &str) -> String {
     match side_stem(s) {
         Some((_, Side::Left)) => twin_name(s).expect("a left name has a twin"),
         _ => s.to_string(),
@@ -280,7 +334,7 @@ pub(super) fn mirror_name(s: &str) -> String {
 
 impl PointSpec {
     /// The same point on the other side: landmark names mirrored, the x offset negated.
-    pub(super) fn mirrored(&self) -> PointSpec {
+    pub(crate) fn mirrored(&self) -> PointSpec {
         match self {
             PointSpec::Landmark(n) => PointSpec::Landmark(mirror_name(n)),
             PointSpec::Full {

@@ -107,6 +107,29 @@ struct STri {
     x0: f32,
     y0: f32,
     look: u8,
+    /// Its [`FTri`] in `Renderer::ftris`, or NONE (no fold reaches it).
+    fold: u32,
+}
+
+/// The fold attributes of a skin triangle (`crate::folds`), perspective-correct:
+/// attribute `k` is `(c[k] + ax[k] (x - x0) + ay[k] (y - y0)) / w` with `w` the 1/depth
+/// plane `d[2] + d[0] (x - x0) + d[1] (y - y0)` (`x0`, `y0` of its [`STri`]).
+#[derive(Clone, Copy)]
+struct FTri {
+    c: [f32; 5],
+    ax: [f32; 5],
+    ay: [f32; 5],
+    d: [f32; 3],
+}
+
+impl FTri {
+    /// The attributes at (dx, dy) from the triangle's first vertex.
+    #[inline]
+    fn at(&self, dx: f32, dy: f32) -> [f32; 5] {
+        let w = self.d[2] + self.d[0] * dx + self.d[1] * dy;
+        let iw = if w > 0.0 { 1.0 / w } else { 0.0 };
+        std::array::from_fn(|k| (self.c[k] + self.ax[k] * dx + self.ay[k] * dy) * iw)
+    }
 }
 
 /// What the edge test compares: the source triangle's mesh vertices and the look.
@@ -186,6 +209,11 @@ pub struct Renderer {
     normals: Vec<Vec3A>,
     rtris: Vec<RTri>,
     stris: Vec<STri>,
+    ftris: Vec<FTri>,
+    /// The folds of the frame being drawn and each vertex's fold attributes.
+    folds: Option<crate::Folds>,
+    fold_field: crate::folds::FoldField,
+    fold_attrs: Vec<[f32; 5]>,
     topo: Vec<Topo>,
     bins: Vec<Vec<u32>>,
     /// Per band, the inclusive pixel columns its triangles may touch.
@@ -366,6 +394,14 @@ impl Renderer {
             st[k] += (now - clock).as_secs_f64() * 1e3;
             clock = now;
         };
+        self.folds.clone_from(&opts.folds);
+        self.fold_attrs.clear();
+        if let Some(f) = &opts.folds {
+            let basis = camera.basis();
+            let to_cam = |p: Vec3| Vec3::new(p.dot(basis.right), p.dot(basis.up), p.dot(basis.back));
+            self.fold_field
+                .vertex_attributes(mesh, positions, f, to_cam, &mut self.fold_attrs);
+        }
         self.project(positions, &mesh.triangles, camera, w, h, s);
         lap(&mut self.stage, 0);
         // Which rectangle of each band to redraw (all, unless the last frame of the

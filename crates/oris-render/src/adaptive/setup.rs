@@ -5,7 +5,7 @@
 //! triangle and part buffers; fixed-point rules match the reference rasterizer.
 
 use super::parts::Cull;
-use super::{RTri, Renderer, STri, Topo, HALF, NONE, ONE, SUB};
+use super::{FTri, RTri, Renderer, STri, Topo, HALF, NONE, ONE, SUB};
 use crate::camera::Camera;
 use glam::{Vec3, Vec3A};
 use oris_mesh::{Material, TriMesh};
@@ -29,6 +29,8 @@ pub(super) struct PVert {
     front: bool,
     /// Projected inside the guard band.
     ok: bool,
+    /// Fold attributes (`crate::folds`).
+    fold: [f32; 5],
 }
 
 impl PVert {
@@ -43,6 +45,7 @@ impl PVert {
             && self.ok == o.ok
             && bits(self.p) == bits(o.p)
             && bits(self.n) == bits(o.n)
+            && self.fold.map(f32::to_bits) == o.fold.map(f32::to_bits)
     }
 
     /// The snapped screen position, when the vertex is projected without clipping.
@@ -71,15 +74,18 @@ impl Renderer {
         self.focal_px = f;
         let guard = GUARD_SAMPLES / s as f32;
         self.verts.clear();
-        self.verts.extend(positions.iter().map(|&q| {
-            let q = q - eye;
-            let p = Vec3::new(q.dot(basis.right), q.dot(basis.up), q.dot(basis.back));
-            PVert {
-                p,
-                front: p.z <= near,
-                ..PVert::default()
-            }
-        }));
+        let fold = &self.fold_attrs;
+        self.verts
+            .extend(positions.iter().enumerate().map(|(i, &q)| {
+                let q = q - eye;
+                let p = Vec3::new(q.dot(basis.right), q.dot(basis.up), q.dot(basis.back));
+                PVert {
+                    p,
+                    front: p.z <= near,
+                    fold: fold.get(i).copied().unwrap_or([0.0; 5]),
+                    ..PVert::default()
+                }
+            }));
         // Vertex normals: area-weighted face normals, in camera space directly; and six
         // times the signed volume of each closed part (a . ((b - a) x (c - a)) summed).
         // The sums run in 4-lane vectors (the same IEEE operations per component as
@@ -184,19 +190,26 @@ impl Renderer {
     ) {
         self.rtris.clear();
         self.stris.clear();
+        self.ftris.clear();
         self.topo.clear();
         let closed = self.parts.closed.len();
         let Renderer {
             verts,
             rtris,
             stris,
+            ftris,
             topo,
             parts,
             part_cull,
             focal_px,
             ..
         } = self;
-        let mut sink = Sink { rtris, stris, topo };
+        let mut sink = Sink {
+            rtris,
+            stris,
+            ftris,
+            topo,
+        };
         let rows = super::BAND_ROWS as i64;
         let needed = |v: [&PVert; 3]| -> bool {
             let Some(rects) = rects else {
@@ -256,6 +269,7 @@ impl Renderer {
             x0: 0.0,
             y0: 0.0,
             look: 0,
+            fold: NONE,
         });
     }
 }
@@ -264,6 +278,7 @@ impl Renderer {
 struct Sink<'a> {
     rtris: &'a mut Vec<RTri>,
     stris: &'a mut Vec<STri>,
+    ftris: &'a mut Vec<FTri>,
     topo: &'a mut Vec<Topo>,
 }
 
@@ -290,6 +305,7 @@ fn clip(
             poly[n] = PVert {
                 p: a.p.lerp(b.p, t),
                 n: a.n.lerp(b.n, t),
+                fold: std::array::from_fn(|k| a.fold[k] + (b.fold[k] - a.fold[k]) * t),
                 front: true,
                 ..PVert::default()
             };
@@ -394,6 +410,34 @@ fn push_tri(
     ];
     let (e0, e1) = (wn[0] - wn[2], wn[1] - wn[2]);
     let look = if back { CAVITY } else { mat };
+    let folded = !back
+        && mat == Material::Skin as u8
+        && v.iter().any(|p| p.fold[1] != 0.0);
+    let detail = if folded {
+        crate::folds::detail([v[0].fold[0], v[1].fold[0], v[2].fold[0]], px, py, 1.0)
+    } else {
+        0.0
+    };
+    let fold = if detail > 0.0 {
+        let wa: [[f32; 5]; 3] = std::array::from_fn(|i| {
+            let mut f = v[i].fold;
+            f[1] *= detail;
+            f.map(|a| a * iz[i])
+        });
+        let (e0, e1): ([f32; 5], [f32; 5]) = (
+            std::array::from_fn(|k| wa[0][k] - wa[2][k]),
+            std::array::from_fn(|k| wa[1][k] - wa[2][k]),
+        );
+        sink.ftris.push(FTri {
+            c: wa[0],
+            ax: std::array::from_fn(|k| e0[k] * a0 + e1[k] * a1),
+            ay: std::array::from_fn(|k| e0[k] * b0 + e1[k] * b1),
+            d,
+        });
+        (sink.ftris.len() - 1) as u32
+    } else {
+        NONE
+    };
     sink.rtris.push(RTri {
         fx: [fx[0] as i32, fx[1] as i32, fx[2] as i32],
         fy: [fy[0] as i32, fy[1] as i32, fy[2] as i32],
@@ -412,6 +456,7 @@ fn push_tri(
         x0: px[0],
         y0: py[0],
         look,
+        fold,
     });
     sink.topo.push(Topo { v: src, look });
 }

@@ -405,6 +405,8 @@ impl Renderer {
             slot,
             sub_ids,
             stris,
+            ftris,
+            folds,
             row,
             kind,
             comp,
@@ -416,6 +418,19 @@ impl Renderer {
             ..
         } = self;
         let stris = &stris[..];
+        let ftris = &ftris[..];
+        let fold = folds.as_ref();
+        // The normal of `t` at (x, y), tilted by the folds where it has them.
+        let normal = |t: &STri, n: Vec3A, x: f32, y: f32| -> Vec3A {
+            match (fold, ftris.get(t.fold as usize)) {
+                (Some(f), Some(ft)) => {
+                    let a = ft.at(x - t.x0, y - t.y0);
+                    let unit = Vec3::from(n).normalize_or_zero();
+                    crate::folds::perturb(unit, a, f).into()
+                }
+                _ => n,
+            }
+        };
         for r in band.y0..band.y1 {
             let lr = (r - band.y0) as usize;
             let ids = &ids[(r - band.ry0) as usize * wu..][..wu];
@@ -463,7 +478,13 @@ impl Renderer {
                             runs.push((x as u32, run_look));
                         }
                     }
-                    lanes.set_normal(x, t.n0 + t.nx * ((x as f32 + 0.5) - t.x0) + ty);
+                    let px = x as f32 + 0.5;
+                    let n = t.n0 + t.nx * (px - t.x0) + ty;
+                    if t.fold == NONE {
+                        lanes.set_normal(x, n);
+                    } else {
+                        lanes.set_normal(x, normal(t, n, px, yc));
+                    }
                     kind[x] = k;
                 }
                 let row_flags: usize = fr.iter().map(|w| w.count_ones() as usize).sum();
@@ -514,7 +535,9 @@ impl Renderer {
                         for &(gid, n, sx, sy) in groups.iter() {
                             let k = 1.0 / n as f32;
                             let t = &stris[gid as usize];
-                            cl.set(nc, normal_at(t, sx * k, sy * k), &looks[t.look as usize]);
+                            let (px, py) = (sx * k, sy * k);
+                            let nrm = normal(t, normal_at(t, px, py), px, py);
+                            cl.set(nc, nrm, &looks[t.look as usize]);
                             comp_w.push(n as f32 * inv_s2);
                             nc += 1;
                         }
