@@ -191,9 +191,9 @@ fn video_frames_png_frames_and_the_plot_are_pinned() {
     check(
         &got,
         &[
-            ("yuv stream", "0d0eeef857dc1ff9"),
+            ("yuv stream", "867fa9e829d99637"),
             ("plot", "0baefd7dd29b7d44"),
-            ("png frames", "3336f3dbd533151d"),
+            ("png frames", "3f7f25e1f2a5529b"),
         ],
     );
 }

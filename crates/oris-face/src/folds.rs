@@ -23,8 +23,8 @@ pub struct Fold {
     pub name: String,
     /// Its centre.
     pub centre: Vec3,
-    /// Full weight within half of it, none beyond it.
-    pub radius: f32,
+    /// Semi-axes: full weight within half of them, none beyond.
+    pub radius: Vec3,
     /// How the folds run.
     pub run: FoldRun,
     /// Distance between neighbouring creases (for a fan, at half the radius).
@@ -71,7 +71,9 @@ pub fn bind(specs: &[FoldSpec], face: &Face, source_name: &str) -> Result<Vec<Fo
                 Err(invalid(&s.name, format!("{field} must be a positive number, found {v}")))
             }
         };
-        positive("radius", s.radius)?;
+        for r in s.radius.axes() {
+            positive("radius", r)?;
+        }
         positive("spacing", s.spacing)?;
         if !s.phase.is_finite() {
             return Err(invalid(&s.name, format!("phase must be a number, found {}", s.phase)));
@@ -135,7 +137,7 @@ pub fn bind(specs: &[FoldSpec], face: &Face, source_name: &str) -> Result<Vec<Fo
             out.push(Fold {
                 name,
                 centre,
-                radius: s.radius * face.scale,
+                radius: Vec3::from(s.radius.axes()) * face.scale,
                 run,
                 spacing: s.spacing * face.scale,
                 phase: s.phase,
@@ -186,17 +188,17 @@ pub fn fold_map(face: &Face, folds: &[Fold]) -> FoldMap {
             // across triangles whose other corners fold.
             let own: Vec<f32> = folds
                 .iter()
-                .map(|f| fade(((p - f.centre).length() / f.radius - 0.5) * 2.0))
+                .map(|f| fade((((p - f.centre) / f.radius).length() - 0.5) * 2.0))
                 .collect();
             let nearest = (0..folds.len()).min_by(|&a, &b| {
-                let rel = |k: usize| (p - folds[k].centre).length() / folds[k].radius;
+                let rel = |k: usize| ((p - folds[k].centre) / folds[k].radius).length();
                 rel(a).total_cmp(&rel(b))
             });
             let mut best = FoldVertex::default();
             let (mut best_weight, mut second) = (-1.0f32, 0.0f32);
             for (k, (f, &n)) in folds.iter().zip(&planes).enumerate() {
                 let r = p - f.centre;
-                let dist = r.length();
+                let dist = (r / f.radius).length();
                 let left: f32 = own[k + 1..].iter().map(|w| 1.0 - w).product();
                 let mut weight = f.depth * own[k] * left;
                 if weight <= best_weight && !(weight == 0.0 && Some(k) == nearest) {
@@ -215,8 +217,9 @@ pub fn fold_map(face: &Face, folds: &[Fold]) -> FoldMap {
                         // Fading out at the fan's edges and toward the centre, where the
                         // folds would crowd together.
                         weight *= fade((angle.abs() / half_angle - 0.6) / 0.4)
-                            * (1.0 - fade((dist / f.radius - 0.15) / 0.25));
-                        let count = (0.5 * f.radius * half_angle / f.spacing).max(1.0);
+                            * (1.0 - fade((dist - 0.15) / 0.25));
+                        let reach = f.radius.max_element();
+                        let count = (0.5 * reach * half_angle / f.spacing).max(1.0);
                         let around = n.cross(flat).normalize_or_zero();
                         (angle / half_angle * count + f.phase, around)
                     }

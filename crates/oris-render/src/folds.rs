@@ -94,7 +94,11 @@ pub struct FoldField {
     rest: Vec<Vec3>,
     map: Option<Arc<FoldMap>>,
     tris: Vec<RestTri>,
+    /// The vertices of `tris`: the only ones that can fold.
+    active: Vec<u32>,
     sum: Vec<[f32; 2]>,
+    /// The camera turn the attributes were last written for (its images of x, y, z).
+    turn: Option<[Vec3; 3]>,
 }
 
 impl FoldField {
@@ -119,8 +123,24 @@ impl FoldField {
         if !fresh || self.triangles != mesh.triangles || self.rest != mesh.positions {
             self.prepare(mesh, &folds.map);
         }
-        self.sum.clear();
-        self.sum.resize(positions.len(), [0.0; 2]);
+        // Phases and directions change only with the camera; strengths each frame, and
+        // only where the map reaches.
+        let map = &folds.map.vertices;
+        let turn = [to_camera(Vec3::X), to_camera(Vec3::Y), to_camera(Vec3::Z)];
+        if self.turn != Some(turn) || out.len() != positions.len() {
+            self.turn = Some(turn);
+            out.clear();
+            out.extend((0..positions.len()).map(|i| match map.get(i) {
+                Some(f) => {
+                    let d = to_camera(f.across);
+                    [f.phase, 0.0, d.x, d.y, d.z]
+                }
+                None => [0.0; 5],
+            }));
+        }
+        for &i in &self.active {
+            self.sum[i as usize] = [0.0; 2];
+        }
         for t in &self.tris {
             let [a, b, c] = t.v.map(|i| positions[i as usize]);
             let (f1, f2) = (b - a, c - a);
@@ -131,38 +151,34 @@ impl FoldField {
             // R^-1 r, then its Gram-weighted square length.
             let (m1, m2) = (p * x + q * y, s * y);
             let stretch2 = m1 * m1 * g11 + 2.0 * m1 * m2 * g12 + m2 * m2 * g22;
-            let squeeze = 1.0 - stretch2.max(0.0).sqrt();
-            if squeeze <= 0.0 {
-                continue;
-            }
+            // Stretched skin counts as no squeeze.
+            let squeeze = (1.0 - stretch2.max(0.0).sqrt()).max(0.0);
             for &i in &t.v {
                 let e = &mut self.sum[i as usize];
                 e[0] += t.area * squeeze;
                 e[1] += t.area;
             }
         }
-        out.clear();
-        let map = &folds.map.vertices;
         // A vertex without strength keeps its phase and direction, so that a triangle
         // with folds at one corner only interpolates the phase as it runs.
-        out.extend(self.sum.iter().enumerate().map(|(i, s)| {
-            let Some(f) = map.get(i) else {
-                return [0.0; 5];
-            };
-            let k = if f.weight > 0.0 && s[1] > 0.0 {
-                f.weight.min(1.0) * folds.strength(s[0] / s[1])
+        for &i in &self.active {
+            let (i, s) = (i as usize, self.sum[i as usize]);
+            let w = map.get(i).map_or(0.0, |f| f.weight.min(1.0));
+            out[i][1] = if w > 0.0 && s[1] > 0.0 {
+                w * folds.strength(s[0] / s[1])
             } else {
                 0.0
             };
-            let d = to_camera(f.across);
-            [f.phase, k, d.x, d.y, d.z]
-        }));
+        }
     }
 
     fn prepare(&mut self, mesh: &TriMesh, map: &Arc<FoldMap>) {
         self.triangles = mesh.triangles.clone();
         self.rest = mesh.positions.clone();
         self.map = Some(map.clone());
+        self.turn = None;
+        self.sum.clear();
+        self.sum.resize(mesh.positions.len(), [0.0; 2]);
         self.tris.clear();
         let fold = |i: u32| map.vertices.get(i as usize).copied().unwrap_or_default();
         for (t, tri) in mesh.triangles.iter().enumerate() {
@@ -199,6 +215,9 @@ impl FoldField {
                 area: 0.5 * area2,
             });
         }
+        self.active = self.tris.iter().flat_map(|t| t.v).collect();
+        self.active.sort_unstable();
+        self.active.dedup();
     }
 }
 
@@ -224,33 +243,49 @@ pub(crate) fn detail(phase: [f32; 3], x: [f32; 3], y: [f32; 3], per_pixel: f32) 
     ((1.0 / per_px - 4.0) / 4.0).clamp(0.0, 1.0)
 }
 
-/// The unit normal `n` (camera space) tilted by the folds at a point with interpolated
-/// attributes `[phase, strength, across (camera space)]`. Unchanged (the same bits) where
-/// the strength is 0 or the point lies between creases.
+/// The tilt of a crease's wall at a point with phase `phase` and strength `k` (times the
+/// wall's steepest slope), signed across the folds; `None` where the skin is flat (no
+/// strength, or between creases).
 #[inline]
-pub(crate) fn perturb(n: Vec3, attrs: [f32; 5], folds: &Folds) -> Vec3 {
-    let [phase, k, dx, dy, dz] = attrs;
+pub(crate) fn crease(phase: f32, k: f32, folds: &Folds) -> Option<f32> {
     if k <= 1e-4 {
-        return n;
+        return None;
     }
     let g = phase - phase.floor();
     // Distance to the nearest crease (in spacings) and which side of it.
     let (x, side) = if g < 0.5 { (g, 1.0) } else { (1.0 - g, -1.0) };
     let w = folds.crease.clamp(1e-3, 0.5);
     if x >= w {
-        return n;
+        return None;
     }
     // The slope of -(1 - (x/w)^2)^2, scaled so that its steepest point is 1.
     let r = x / w;
     let slope = r * (1.0 - r * r) * (1.0 / 0.384_900_18);
-    // The direction across the folds, in the surface here.
-    let d = Vec3::new(dx, dy, dz);
+    Some(folds.slope * k.min(1.0) * slope * side)
+}
+
+/// The unit normal `n` tilted by `amount` (from [`crease`]) against the direction across
+/// the folds `d` (camera space), taken into the surface.
+#[inline]
+pub(crate) fn tilt(n: Vec3, d: Vec3, amount: f32) -> Vec3 {
     let d = d - n * n.dot(d);
     let len = d.length();
     if len <= 1e-6 {
         return n;
     }
-    (n - d * (folds.slope * k.min(1.0) * slope * side / len)).normalize_or(n)
+    (n - d * (amount / len)).normalize_or(n)
+}
+
+/// The unit normal `n` (camera space) tilted by the folds at a point with interpolated
+/// attributes `[phase, strength, across (camera space)]`. Unchanged (the same bits) where
+/// the strength is 0 or the point lies between creases.
+#[inline]
+pub(crate) fn perturb(n: Vec3, attrs: [f32; 5], folds: &Folds) -> Vec3 {
+    let [phase, k, dx, dy, dz] = attrs;
+    match crease(phase, k, folds) {
+        Some(a) => tilt(n, Vec3::new(dx, dy, dz), a),
+        None => n,
+    }
 }
 
 #[cfg(test)]

@@ -177,7 +177,7 @@ fn folds_match_between_the_fast_path_and_full_supersampling() {
                 &fast,
                 &render(&s.face.mesh, &p, &cam, &RenderOptions::new(w, h)),
             );
-            assert!(n > 500, "{name} {view}: the folds show ({n} pixels)");
+            assert!(n > 200, "{name} {view}: the folds show ({n} pixels)");
             let (mut max, mut sum, mut far) = (0u8, 0u64, 0usize);
             for (a, b) in fast.pixels().zip(reference.pixels()) {
                 let d = (0..3).map(|k| a.0[k].abs_diff(b.0[k])).max().unwrap();

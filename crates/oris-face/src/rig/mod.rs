@@ -18,7 +18,7 @@ pub(crate) mod spec;
 pub use crate::datafile::{toml_message, DataFileError as RigError};
 pub use bound::{BoundLinear, Control, ControlKind, Rig};
 pub use spec::{
-    BoneSpec, EyelidSpec, FoldPattern, FoldSpec, GazeSpec, JawSpec, LinearSpec, PointSpec,
+    BoneSpec, EyelidSpec, FoldPattern, FoldRadius, FoldSpec, GazeSpec, JawSpec, LinearSpec, PointSpec,
     RigSpec, SphincterSpec, TongueSpec,
 };
 

@@ -246,8 +246,9 @@ pub struct FoldSpec {
     pub symmetric: bool,
     /// Its centre.
     pub at: PointSpec,
-    /// Reference cm: full weight within half of it, fading to none at it.
-    pub radius: f32,
+    /// Reference cm: full weight within half of it, fading to none at it; a number (a
+    /// sphere) or `[x, y, z]` (an ellipsoid, e.g. a forehead wider than it is tall).
+    pub radius: FoldRadius,
     /// `parallel` (straight folds across `across`) or `radial` (folds fanning out from
     /// `at` toward `toward`, the skin squeezed around it).
     pub pattern: FoldPattern,
@@ -272,6 +273,26 @@ pub struct FoldSpec {
     pub depth: f32,
     /// What the folds are, in words.
     pub does: String,
+}
+
+/// A fold region's size: one radius, or one per axis.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum FoldRadius {
+    /// A sphere.
+    Sphere(f32),
+    /// An ellipsoid's semi-axes along x, y and z.
+    Axes([f32; 3]),
+}
+
+impl FoldRadius {
+    /// The semi-axes.
+    pub fn axes(self) -> [f32; 3] {
+        match self {
+            FoldRadius::Sphere(r) => [r; 3],
+            FoldRadius::Axes(a) => a,
+        }
+    }
 }
 
 /// How the folds of a [`FoldSpec`] run.

@@ -123,12 +123,20 @@ struct FTri {
 }
 
 impl FTri {
-    /// The attributes at (dx, dy) from the triangle's first vertex.
+    /// `normal` (unnormalised) tilted by the folds at (dx, dy) from the triangle's first
+    /// vertex; the same bits where the skin there is flat.
     #[inline]
-    fn at(&self, dx: f32, dy: f32) -> [f32; 5] {
+    fn tilt(&self, normal: Vec3A, dx: f32, dy: f32, folds: &crate::Folds) -> Vec3A {
         let w = self.d[2] + self.d[0] * dx + self.d[1] * dy;
         let iw = if w > 0.0 { 1.0 / w } else { 0.0 };
-        std::array::from_fn(|k| (self.c[k] + self.ax[k] * dx + self.ay[k] * dy) * iw)
+        let at = |k: usize| (self.c[k] + self.ax[k] * dx + self.ay[k] * dy) * iw;
+        match crate::folds::crease(at(0), at(1), folds) {
+            None => normal,
+            Some(a) => {
+                let d = Vec3::new(at(2), at(3), at(4));
+                crate::folds::tilt(Vec3::from(normal).normalize_or_zero(), d, a).into()
+            }
+        }
     }
 }
 
@@ -395,7 +403,9 @@ impl Renderer {
             clock = now;
         };
         self.folds.clone_from(&opts.folds);
-        self.fold_attrs.clear();
+        if opts.folds.is_none() {
+            self.fold_attrs.clear();
+        }
         if let Some(f) = &opts.folds {
             let basis = camera.basis();
             let to_cam = |p: Vec3| Vec3::new(p.dot(basis.right), p.dot(basis.up), p.dot(basis.back));

@@ -423,11 +423,7 @@ impl Renderer {
         // The normal of `t` at (x, y), tilted by the folds where it has them.
         let normal = |t: &STri, n: Vec3A, x: f32, y: f32| -> Vec3A {
             match (fold, ftris.get(t.fold as usize)) {
-                (Some(f), Some(ft)) => {
-                    let a = ft.at(x - t.x0, y - t.y0);
-                    let unit = Vec3::from(n).normalize_or_zero();
-                    crate::folds::perturb(unit, a, f).into()
-                }
+                (Some(f), Some(ft)) => ft.tilt(n, x - t.x0, y - t.y0, f),
                 _ => n,
             }
         };
