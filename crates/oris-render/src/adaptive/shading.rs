@@ -407,6 +407,7 @@ impl Renderer {
             stris,
             ftris,
             folds,
+            bins,
             row,
             kind,
             comp,
@@ -420,6 +421,8 @@ impl Renderer {
         let stris = &stris[..];
         let ftris = &ftris[..];
         let fold = folds.as_ref();
+        // Whether any triangle of this band has folds.
+        let band_folds = fold.is_some() && bins[band.b].iter().any(|&i| stris[i as usize].fold != NONE);
         // The normal of `t` at (x, y), tilted by the folds where it has them.
         let normal = |t: &STri, n: Vec3A, x: f32, y: f32| -> Vec3A {
             match (fold, ftris.get(t.fold as usize)) {
@@ -462,26 +465,38 @@ impl Renderer {
                 // The triangle, its row term of the normal (`normal_at` with the same
                 // bits) and the kind change only where the id does.
                 let (mut last, mut t, mut ty, mut k) = (NONE - 1, &stris[spare], Vec3A::ZERO, 0);
-                for x in x0..x1 {
-                    let id = ids[x];
-                    if id != last {
-                        last = id;
-                        t = &stris[(id as usize).min(spare)];
-                        ty = t.ny * (yc - t.y0);
-                        k = if id != NONE { KIND_DIRECT } else { KIND_BG };
-                        if t.look != run_look {
-                            run_look = t.look;
-                            runs.push((x as u32, run_look));
+                // Written once for bands with folds and once without, so that the loop of
+                // a band without them is the plain one (measured: the branch alone cost 4
+                // instructions a pixel).
+                macro_rules! gather {
+                    ($folds:expr) => {
+                        for x in x0..x1 {
+                            let id = ids[x];
+                            if id != last {
+                                last = id;
+                                t = &stris[(id as usize).min(spare)];
+                                ty = t.ny * (yc - t.y0);
+                                k = if id != NONE { KIND_DIRECT } else { KIND_BG };
+                                if t.look != run_look {
+                                    run_look = t.look;
+                                    runs.push((x as u32, run_look));
+                                }
+                            }
+                            let px = x as f32 + 0.5;
+                            let n = t.n0 + t.nx * (px - t.x0) + ty;
+                            if $folds && t.fold != NONE {
+                                lanes.set_normal(x, normal(t, n, px, yc));
+                            } else {
+                                lanes.set_normal(x, n);
+                            }
+                            kind[x] = k;
                         }
-                    }
-                    let px = x as f32 + 0.5;
-                    let n = t.n0 + t.nx * (px - t.x0) + ty;
-                    if t.fold == NONE {
-                        lanes.set_normal(x, n);
-                    } else {
-                        lanes.set_normal(x, normal(t, n, px, yc));
-                    }
-                    kind[x] = k;
+                    };
+                }
+                if band_folds {
+                    gather!(true);
+                } else {
+                    gather!(false);
                 }
                 let row_flags: usize = fr.iter().map(|w| w.count_ones() as usize).sum();
                 comp.reserve(row_flags * s2);
