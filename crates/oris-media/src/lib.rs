@@ -13,7 +13,8 @@
 //! bytes with a width and height, audio is samples with a rate and channel count, and the
 //! caller decides which frames to push and when to fall back.
 // unsafe only in `video::no_huge_pages` (a hook between fork and exec) and `video::splice_all`
-// (vmsplice of a frame the encoder keeps unchanged until the pipe has been read past it)
+// (vmsplice of a frame the encoder keeps unchanged until the pipe has been read past it), and
+// in `yuv::simd` (the AVX2 conversion, called only when the CPU has AVX2)
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 mod audio;
