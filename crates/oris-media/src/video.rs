@@ -358,6 +358,7 @@ impl VideoEncoder {
             .stdout(Stdio::null())
             .stderr(Stdio::piped());
         no_huge_pages(&mut cmd);
+        keep_heap(&mut cmd);
         let mut child = cmd.spawn().map_err(|e| match e.kind() {
             std::io::ErrorKind::NotFound => MediaError::FfmpegMissing {
                 env_value: Some(ffmpeg.clone()),
@@ -656,6 +657,22 @@ fn no_huge_pages(cmd: &mut Command) {
 
 #[cfg(not(target_os = "linux"))]
 fn no_huge_pages(_: &mut Command) {}
+
+/// ffmpeg reads every frame into a freshly allocated packet (1.4 MB at 720p). With glibc's
+/// default thresholds those blocks go back to the kernel and come again as fresh pages, so
+/// an 11-second 720p video took 55,000-68,000 page faults in ffmpeg; with mmap and trim
+/// thresholds above a frame's size and a 16 MiB top pad, 24,000-26,000, and 0.1 s less
+/// system time (docs/performance.md). Set through `GLIBC_TUNABLES` (ignored by other C
+/// libraries); a caller's own tunables come after these, so they win.
+fn keep_heap(cmd: &mut Command) {
+    const OURS: &str = "glibc.malloc.mmap_threshold=33554432:\
+        glibc.malloc.trim_threshold=268435456:glibc.malloc.top_pad=16777216";
+    let all = match std::env::var("GLIBC_TUNABLES") {
+        Ok(theirs) if !theirs.is_empty() => format!("{OURS}:{theirs}"),
+        _ => OURS.to_string(),
+    };
+    cmd.env("GLIBC_TUNABLES", all);
+}
 
 #[cfg(test)]
 mod tests {
