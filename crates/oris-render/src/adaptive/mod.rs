@@ -109,29 +109,51 @@ struct STri {
     look: u8,
 }
 
-/// What the edge test compares: the source triangle's mesh vertices and the look.
+/// What the edge test compares: the source triangle's mesh vertices and the look, as
+/// one 16-byte vector (lane 3 the look).
 #[derive(Clone, Copy)]
+#[repr(C, align(16))]
 struct Topo {
     v: [u32; 3],
-    look: u8,
+    look: u32,
 }
 
 impl Topo {
     /// Same look and at least one mesh vertex in common: the surface runs on smoothly.
     #[inline]
     fn continuous(&self, o: &Topo) -> bool {
-        let [a, b, c] = self.v;
-        let [x, y, z] = o.v;
-        self.look == o.look
-            && ((a == x)
-                | (a == y)
-                | (a == z)
-                | (b == x)
-                | (b == y)
-                | (b == z)
-                | (c == x)
-                | (c == y)
-                | (c == z))
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::*;
+            // SAFETY: SSE2 is part of x86_64; a `Topo` is 16 initialised bytes aligned to 16.
+            // Each vertex against the other's three (two rotations of its lanes); lane 3
+            // compares the looks in all three.
+            unsafe {
+                let a = _mm_load_si128(self as *const Topo as *const __m128i);
+                let b = _mm_load_si128(o as *const Topo as *const __m128i);
+                let e0 = _mm_cmpeq_epi32(a, b);
+                let e1 = _mm_cmpeq_epi32(a, _mm_shuffle_epi32::<0b11_00_10_01>(b));
+                let e2 = _mm_cmpeq_epi32(a, _mm_shuffle_epi32::<0b11_01_00_10>(b));
+                let m = _mm_movemask_ps(_mm_castsi128_ps(_mm_or_si128(_mm_or_si128(e0, e1), e2)));
+                // the look's bit (8) and a vertex's
+                m > 8
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let [a, b, c] = self.v;
+            let [x, y, z] = o.v;
+            self.look == o.look
+                && ((a == x)
+                    | (a == y)
+                    | (a == z)
+                    | (b == x)
+                    | (b == y)
+                    | (b == z)
+                    | (c == x)
+                    | (c == y)
+                    | (c == z))
+        }
     }
 }
 

@@ -413,7 +413,10 @@ fn push_tri(
         y0: py[0],
         look,
     });
-    sink.topo.push(Topo { v: src, look });
+    sink.topo.push(Topo {
+        v: src,
+        look: look as u32,
+    });
 }
 
 /// Round to the 1/256-pixel grid, half away from zero (`f32::round` without the libm

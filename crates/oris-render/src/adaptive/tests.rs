@@ -263,3 +263,25 @@ fn coherent_frames_keep_the_hidden_state_of_closed_parts() {
         "the crack pixel blends in the background"
     );
 }
+
+/// The edge test's vector comparison is the definition: same look and a shared vertex.
+#[test]
+fn continuity_is_a_shared_vertex_and_the_same_look() {
+    let mut seed = 7u64;
+    let mut next = |n: u64| {
+        seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+        ((seed >> 33) % n) as u32
+    };
+    for _ in 0..20_000 {
+        let a = Topo {
+            v: [next(6), next(6), next(6)],
+            look: next(3),
+        };
+        let b = Topo {
+            v: [next(6), next(6), next(6)],
+            look: next(3),
+        };
+        let want = a.look == b.look && a.v.iter().any(|x| b.v.contains(x));
+        assert_eq!(a.continuous(&b), want, "{:?} {:?}", a.v, b.v);
+    }
+}
