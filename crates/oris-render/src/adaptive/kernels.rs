@@ -100,17 +100,49 @@ pub(super) mod simd {
         let idv = _mm256_set1_epi32(id as i32);
         let minus1 = _mm256_set1_epi32(-1);
         let (dxv, xsv) = (_mm256_set1_ps(dx), _mm256_set1_ps(xs));
-        let step = |k: usize| _mm256_mullo_epi32(lane, _mm256_set1_epi32(sx[k]));
-        let (l0, l1, l2) = (step(0), step(1), step(2));
+        // The edge functions of each row's first eight centres, stepped by a row in
+        // the vectors (wrapping, as the scalar `e += sy` before the subtraction).
+        let first = |k: usize| {
+            _mm256_sub_epi32(
+                _mm256_set1_epi32(e[k]),
+                _mm256_mullo_epi32(lane, _mm256_set1_epi32(sx[k])),
+            )
+        };
+        let (mut r0, mut r1, mut r2) = (first(0), first(1), first(2));
+        let (y0s, y1s, y2s) = (
+            _mm256_set1_epi32(sy[0]),
+            _mm256_set1_epi32(sy[1]),
+            _mm256_set1_epi32(sy[2]),
+        );
+        let row_d = |r: usize| d0 + dy * (((y_lo + r as i64) as f32 + 0.5) - y0);
+        if n <= 8 {
+            // One span of at most eight per row (most triangles): the lanes' validity and
+            // their `xs + i` are the same on every row (`lanef + 0.0` is `lanef`).
+            let valid = _mm256_cmpgt_epi32(nv, lane);
+            let xl = _mm256_mul_ps(dxv, _mm256_add_ps(xsv, lanef));
+            for r in 0..rows {
+                let d = _mm256_add_ps(_mm256_set1_ps(row_d(r)), xl);
+                let inside =
+                    _mm256_cmpgt_epi32(_mm256_or_si256(_mm256_or_si256(r0, r1), r2), minus1);
+                let pd = depth.as_mut_ptr().add(r * wu);
+                let pi = ids.as_mut_ptr().add(r * wu) as *mut __m256i;
+                let old_d = _mm256_loadu_ps(pd);
+                let old_i = _mm256_loadu_si256(pi);
+                let nearer = _mm256_castps_si256(_mm256_cmp_ps::<_CMP_GT_OQ>(d, old_d));
+                let win = _mm256_and_si256(_mm256_and_si256(valid, inside), nearer);
+                _mm256_storeu_ps(pd, _mm256_blendv_ps(old_d, d, _mm256_castsi256_ps(win)));
+                _mm256_storeu_si256(pi, _mm256_blendv_epi8(old_i, idv, win));
+                r0 = _mm256_add_epi32(r0, y0s);
+                r1 = _mm256_add_epi32(r1, y1s);
+                r2 = _mm256_add_epi32(r2, y2s);
+            }
+            return;
+        }
         let step8 = |k: usize| _mm256_set1_epi32(sx[k].wrapping_mul(8));
         let (s0, s1, s2) = (step8(0), step8(1), step8(2));
-        let mut e = e;
         for r in 0..rows {
-            let dyrow = d0 + dy * (((y_lo + r as i64) as f32 + 0.5) - y0);
-            let dyv = _mm256_set1_ps(dyrow);
-            let mut e0 = _mm256_sub_epi32(_mm256_set1_epi32(e[0]), l0);
-            let mut e1 = _mm256_sub_epi32(_mm256_set1_epi32(e[1]), l1);
-            let mut e2 = _mm256_sub_epi32(_mm256_set1_epi32(e[2]), l2);
+            let dyv = _mm256_set1_ps(row_d(r));
+            let (mut e0, mut e1, mut e2) = (r0, r1, r2);
             let pd0 = depth.as_mut_ptr().add(r * wu);
             let pi0 = ids.as_mut_ptr().add(r * wu);
             let mut c = 0;
@@ -134,9 +166,9 @@ pub(super) mod simd {
                 e2 = _mm256_sub_epi32(e2, s2);
                 c += 8;
             }
-            for k in 0..3 {
-                e[k] = e[k].wrapping_add(sy[k]);
-            }
+            r0 = _mm256_add_epi32(r0, y0s);
+            r1 = _mm256_add_epi32(r1, y1s);
+            r2 = _mm256_add_epi32(r2, y2s);
         }
     }
 
