@@ -441,7 +441,6 @@ impl Renderer {
             {
                 let mut lanes = row.slices(wu);
                 let kind = &mut kind[..wu];
-                kind[x0..x1].fill(KIND_BG);
                 // Every pixel branch-free (the background reads the spare last entry),
                 // then the flagged ones of each 64-column flag word redone from their
                 // samples.
@@ -451,7 +450,9 @@ impl Renderer {
                 // The triangle, its row term of the normal (`normal_at` with the same
                 // bits) and the kind change only where the id does.
                 let (mut last, mut t, mut ty, mut k) = (NONE - 1, &stris[spare], Vec3A::ZERO, 0);
-                for x in x0..x1 {
+                // (Every column x0..x1 is written below. The bound says so to the compiler,
+                // which then drops the per-pixel checks; x1 <= wu.)
+                for x in x0..x1.min(lanes.len).min(kind.len()) {
                     let id = ids[x];
                     if id != last {
                         last = id;
