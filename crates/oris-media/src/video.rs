@@ -342,7 +342,19 @@ impl VideoEncoder {
             "tv",
         ]);
         if spec.audio.is_some() {
-            cmd.args(["-map", "1:a:0", "-c:a", "aac", "-b:a", "160k"]);
+            // The fast AAC coder: for the 11 s say sentence 0.02-0.03 s of CPU against
+            // 0.08-0.09 s for the default two-loop search, 47.4 dB SNR against 50.0 dB at
+            // 160 kbit/s (speech, both transparent), 121 kB against 110 kB.
+            cmd.args([
+                "-map",
+                "1:a:0",
+                "-c:a",
+                "aac",
+                "-aac_coder",
+                "fast",
+                "-b:a",
+                "160k",
+            ]);
         }
         let mov_family = matches!(ext.as_deref(), None | Some("mp4" | "m4v" | "mov"));
         if mov_family {
