@@ -179,9 +179,8 @@ fn blocks(
     for (((cb, cr), (pa, pb)), l) in chromas.zip(pairs).zip(lumas) {
         l[0] = luma(pa[0], pa[1], pa[2]);
         l[1] = luma(pa[3], pa[4], pa[5]);
-        let sum = |k: usize| -> i32 {
-            pa[k] as i32 + pa[k + 3] as i32 + pb[k] as i32 + pb[k + 3] as i32
-        };
+        let sum =
+            |k: usize| -> i32 { pa[k] as i32 + pa[k + 3] as i32 + pb[k] as i32 + pb[k + 3] as i32 };
         (*cb, *cr) = chroma(sum(0), sum(1), sum(2));
     }
     if !lb.is_empty() {
@@ -418,7 +417,13 @@ mod tests {
         // saturated colours (chroma at its clamps) and the extremes
         let mut rgb = Vec::new();
         for i in 0..64u32 * 4 {
-            let c = [[255, 0, 0], [0, 0, 255], [0, 255, 0], [255, 255, 255], [0, 0, 0]];
+            let c = [
+                [255, 0, 0],
+                [0, 0, 255],
+                [0, 255, 0],
+                [255, 255, 255],
+                [0, 0, 0],
+            ];
             rgb.extend_from_slice(&c[(i as usize * 7 / 3) % 5]);
         }
         PORTABLE_ONLY.store(true, std::sync::atomic::Ordering::Relaxed);
