@@ -342,7 +342,19 @@ impl VideoEncoder {
             "tv",
         ]);
         if spec.audio.is_some() {
-            cmd.args(["-map", "1:a:0", "-c:a", "aac", "-b:a", "160k"]);
+            // The fast AAC coder: for the 11 s say sentence 0.02-0.03 s of CPU against
+            // 0.08-0.09 s for the default two-loop search, 47.4 dB SNR against 50.0 dB at
+            // 160 kbit/s (speech, both transparent), 121 kB against 110 kB.
+            cmd.args([
+                "-map",
+                "1:a:0",
+                "-c:a",
+                "aac",
+                "-aac_coder",
+                "fast",
+                "-b:a",
+                "160k",
+            ]);
         }
         let mov_family = matches!(ext.as_deref(), None | Some("mp4" | "m4v" | "mov"));
         if mov_family {
@@ -358,6 +370,7 @@ impl VideoEncoder {
             .stdout(Stdio::null())
             .stderr(Stdio::piped());
         no_huge_pages(&mut cmd);
+        keep_heap(&mut cmd);
         let mut child = cmd.spawn().map_err(|e| match e.kind() {
             std::io::ErrorKind::NotFound => MediaError::FfmpegMissing {
                 env_value: Some(ffmpeg.clone()),
@@ -656,6 +669,22 @@ fn no_huge_pages(cmd: &mut Command) {
 
 #[cfg(not(target_os = "linux"))]
 fn no_huge_pages(_: &mut Command) {}
+
+/// ffmpeg reads every frame into a freshly allocated packet (1.4 MB at 720p). With glibc's
+/// default thresholds those blocks go back to the kernel and come again as fresh pages, so
+/// an 11-second 720p video took 55,000-68,000 page faults in ffmpeg; with mmap and trim
+/// thresholds above a frame's size and a 16 MiB top pad, 24,000-26,000, and 0.1 s less
+/// system time (docs/performance.md). Set through `GLIBC_TUNABLES` (ignored by other C
+/// libraries); a caller's own tunables come after these, so they win.
+fn keep_heap(cmd: &mut Command) {
+    const OURS: &str = "glibc.malloc.mmap_threshold=33554432:\
+        glibc.malloc.trim_threshold=268435456:glibc.malloc.top_pad=16777216";
+    let all = match std::env::var("GLIBC_TUNABLES") {
+        Ok(theirs) if !theirs.is_empty() => format!("{OURS}:{theirs}"),
+        _ => OURS.to_string(),
+    };
+    cmd.env("GLIBC_TUNABLES", all);
+}
 
 #[cfg(test)]
 mod tests {

@@ -458,7 +458,10 @@ fn push_tri(
         look,
         fold,
     });
-    sink.topo.push(Topo { v: src, look });
+    sink.topo.push(Topo {
+        v: src,
+        look: look as u32,
+    });
 }
 
 /// Round to the 1/256-pixel grid, half away from zero (`f32::round` without the libm

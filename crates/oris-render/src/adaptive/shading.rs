@@ -455,7 +455,6 @@ impl Renderer {
             {
                 let mut lanes = row.slices(wu);
                 let kind = &mut kind[..wu];
-                kind[x0..x1].fill(KIND_BG);
                 // Every pixel branch-free (the background reads the spare last entry),
                 // then the flagged ones of each 64-column flag word redone from their
                 // samples.
@@ -467,10 +466,11 @@ impl Renderer {
                 let (mut last, mut t, mut ty, mut k) = (NONE - 1, &stris[spare], Vec3A::ZERO, 0);
                 // Written once for bands with folds and once without, so that the loop of
                 // a band without them is the plain one (measured: the branch alone cost 4
-                // instructions a pixel).
+                // instructions a pixel). (Every column x0..x1 is written. The bound says
+                // so to the compiler, which then drops the per-pixel checks; x1 <= wu.)
                 macro_rules! gather {
                     ($folds:expr) => {
-                        for x in x0..x1 {
+                        for x in x0..x1.min(lanes.len).min(kind.len()) {
                             let id = ids[x];
                             if id != last {
                                 last = id;
