@@ -12,17 +12,12 @@ boundary and mind of its neighbours. Measured: no better than the Viterbi bounda
 """
 import sys, os; sys.path.insert(0, os.path.dirname(os.path.abspath(__file__))); from lm import *
 from tgtools import read_textgrid
+from refine_io import write_tg
 P = dict(W=0.040, thr=9.0, d=2, band=3, win=0.010, hop=0.0025, mind=0.020, pick='strong', kinds='bil', grid=0)
 for kv in sys.argv[3:]:
     k, v = kv.split('='); P[k] = type(P[k])(v) if not isinstance(P[k], str) else v
 hypdir, outdir = sys.argv[1], sys.argv[2]; os.makedirs(outdir, exist_ok=True)
 STOPS = set('P B T D K G'.split()); FRIC = set('F V TH DH S Z SH ZH HH CH JH'.split())
-def write_tg(path, items, dur):
-    with open(path,'w') as f:
-        f.write('File type = "ooTextFile"\nObject class = "TextGrid"\n\nxmin = 0\nxmax = %r\ntiers? <exists>\nsize = 1\nitem []:\n' % dur)
-        f.write('    item [1]:\n        class = "IntervalTier"\n        name = "phones"\n        xmin = 0\n        xmax = %r\n        intervals: size = %d\n' % (dur, len(items)))
-        for i,(a,b,l) in enumerate(items):
-            f.write('        intervals [%d]:\n            xmin = %r\n            xmax = %r\n            text = "%s"\n' % (i+1, a, b, l))
 moved = 0
 for n in NAMES:
     x, sr = read_wav(f'{D}/{n}.wav'); dur = len(x)/sr
