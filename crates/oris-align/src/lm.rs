@@ -1,12 +1,13 @@
-//! The phone language model: CMU Sphinx's binary trie n-gram format (`en-us-phone.lm.bin`),
-//! read by hand.
+//! N-gram language models in CMU Sphinx's binary trie format (`en-us-phone.lm.bin`,
+//! `en-us.lm.bin`), read by hand.
 //!
-//! Contract: [`PhoneLm::parse`] reads a file that sphinxbase's `ngram_model_trie_write_bin`
+//! Contract: [`NgramModel::parse`] reads a file that sphinxbase's `ngram_model_trie_write_bin`
 //! wrote (what `sphinx_lm_convert` makes of an ARPA model; Debian's `pocketsphinx-en-us`
-//! installs the en-us phone model at [`DEBIAN_PHONE_LM`]) and gives every n-gram's
-//! log-probability and backoff weight in natural log, the word names, and Katz backoff
-//! lookups with exactly sphinx's semantics ([`PhoneLm::word_log_prob`]). The layout, all
-//! little-endian as sphinx writes it on x86:
+//! installs the en-us phone model at [`DEBIAN_PHONE_LM`] and the word trigram model at
+//! [`DEBIAN_WORD_LM`]) and gives every n-gram's log-probability and backoff weight in natural
+//! log, the word names, and Katz backoff lookups with exactly sphinx's semantics
+//! ([`NgramModel::word_log_prob`]). [`PhoneLm`] is such a model bound to an acoustic model's
+//! CI phones. The layout, all little-endian as sphinx writes it on x86:
 //!
 //! - the 19 bytes `Trie Language Model` (no terminator), a `u8` order N (1..=5 here), N `u32`
 //!   counts (unigrams, bigrams, ...: the counts stored, which include the "blank" middle
@@ -27,8 +28,12 @@
 //! Values are in sphinx's log base 1.0001 (`logmath` with `-logbase 1.0001`, no shift) and
 //! are converted here to natural log. Every count, offset, child range and word id is checked
 //! against the bytes present before anything is allocated for it; a truncated or corrupt file
-//! gives a [`ModelError`] naming the file and the reason, never a panic. The trie is decoded
-//! into plain tables once (the phone model has 43 words, 1509 bigrams and 21837 trigrams).
+//! gives a [`ModelError`] naming the file and the reason, never a panic: the whole trie is
+//! walked once when it is read (every record's word, order within its context and quantiser
+//! codes), so that lookups afterwards need no checks that could fail. The trie is not
+//! decoded: lookups binary-search the bit-packed records in the file's own bytes, which are
+//! kept (27 MB for the word model's 72,547 words, 2,051,547 bigrams and 1,669,625 trigrams;
+//! a table of every n-gram would take ten times that).
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -38,6 +43,9 @@ use crate::model::{Mdef, ModelError};
 
 /// Where Debian's `pocketsphinx-en-us` package puts the en-us phone language model.
 pub const DEBIAN_PHONE_LM: &str = "/usr/share/pocketsphinx/model/en-us/en-us-phone.lm.bin";
+
+/// Where Debian's `pocketsphinx-en-us` package puts the en-us word trigram model.
+pub const DEBIAN_WORD_LM: &str = "/usr/share/pocketsphinx/model/en-us/en-us.lm.bin";
 
 /// The file's first bytes.
 pub const TRIE_MAGIC: &[u8] = b"Trie Language Model";
@@ -52,21 +60,27 @@ const QUANT_BITS: usize = 16;
 /// Entries in each quantiser table.
 const QUANT_BINS: usize = 1 << QUANT_BITS;
 
-/// An n-gram language model over phone names, bound to an acoustic model's CI phones.
+/// An n-gram language model read from sphinx's binary trie (see the module contract).
 #[derive(Clone, Debug)]
-pub struct PhoneLm {
+pub struct NgramModel {
     order: usize,
     counts: Vec<usize>,
     words: Vec<String>,
     index: HashMap<String, u32>,
     /// Per unigram: (log-probability, backoff), natural log.
     unigrams: Vec<(f32, f32)>,
-    /// Per order 2..=N (index order - 2): n-gram (oldest word first) to (log-probability,
-    /// backoff); the backoff of the longest order is 0.
-    ngrams: Vec<HashMap<Vec<u32>, (f32, f32)>>,
-    /// Each CI phone's word (fillers and phones the model lacks as `SIL`, as pocketsphinx's
-    /// allphone search maps them); `u32::MAX` when neither is there.
-    ci_word: Vec<u32>,
+    /// Per unigram and one more: the first of its children among the bigrams.
+    first_child: Vec<u32>,
+    /// The file's bytes: the trie's orders are read from them in place.
+    data: Vec<u8>,
+    /// Per order 2..=N (index order - 2): where its records are and how they are packed.
+    layouts: Vec<Layout>,
+    /// Per order 2..=N: the quantiser's probabilities and (middle orders) backoffs, natural log.
+    tables: Vec<(Vec<f32>, Vec<f32>)>,
+    /// Per order 2..=N: the records of the order below whose children are not in word
+    /// order (sphinx's writer leaves a few: 3 contexts of en-us.lm.bin's trigrams), in order;
+    /// their children are searched one by one.
+    unsorted: Vec<Vec<u32>>,
 }
 
 /// Bits needed for values up to `max` (sphinx's `bitarr_required_bits`).
@@ -74,9 +88,11 @@ fn required_bits(max: usize) -> usize {
     (usize::BITS - max.leading_zeros()) as usize
 }
 
-/// One order of the bit-packed trie.
-struct Packed<'a> {
-    bytes: &'a [u8],
+/// Where one order of the bit-packed trie is in the file and how its records are packed.
+#[derive(Clone, Copy, Debug)]
+struct Layout {
+    at: usize,
+    len: usize,
     total_bits: usize,
     word_bits: usize,
     /// Bits of the child pointer (0 for the longest order).
@@ -85,26 +101,38 @@ struct Packed<'a> {
     middle: bool,
 }
 
+/// One order of the bit-packed trie, over the file's bytes.
+struct Packed<'a> {
+    bytes: &'a [u8],
+    layout: Layout,
+}
+
 impl Packed<'_> {
     /// `len` bits at bit `offset`, LSB first; bytes past the end read as 0 (the section's
     /// length was checked to hold every record).
     fn bits(&self, offset: usize, len: usize) -> u32 {
         let byte = offset / 8;
-        let mut v = 0u64;
-        for k in 0..8 {
-            if let Some(&b) = self.bytes.get(byte + k) {
-                v |= u64::from(b) << (8 * k);
+        let v = match self.bytes.get(byte..byte + 8) {
+            Some(b) => u64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]),
+            None => {
+                let mut v = 0u64;
+                for k in 0..8 {
+                    if let Some(&b) = self.bytes.get(byte + k) {
+                        v |= u64::from(b) << (8 * k);
+                    }
+                }
+                v
             }
-        }
+        };
         ((v >> (offset % 8)) & ((1u64 << len) - 1)) as u32
     }
     fn word(&self, i: usize) -> u32 {
-        self.bits(i * self.total_bits, self.word_bits)
+        self.bits(i * self.layout.total_bits, self.layout.word_bits)
     }
     /// (probability code, backoff code).
     fn codes(&self, i: usize) -> (usize, usize) {
-        let at = i * self.total_bits + self.word_bits;
-        if self.middle {
+        let at = i * self.layout.total_bits + self.layout.word_bits;
+        if self.layout.middle {
             (
                 self.bits(at + QUANT_BITS, QUANT_BITS) as usize,
                 self.bits(at, QUANT_BITS) as usize,
@@ -114,29 +142,29 @@ impl Packed<'_> {
         }
     }
     fn next(&self, i: usize) -> usize {
-        let at = i * self.total_bits + self.word_bits + 2 * QUANT_BITS;
-        self.bits(at, self.next_bits) as usize
+        let at = i * self.layout.total_bits + self.layout.word_bits + 2 * QUANT_BITS;
+        self.bits(at, self.layout.next_bits) as usize
     }
 }
 
-impl PhoneLm {
-    /// Reads the model in `path` for the CI phones of `mdef`.
-    pub fn load(path: &Path, mdef: &Mdef) -> Result<PhoneLm, ModelError> {
-        PhoneLm::parse(path, &crate::model::read(path)?, mdef)
-    }
-
-    /// Reads Debian's en-us phone model ([`DEBIAN_PHONE_LM`]).
-    pub fn load_debian(mdef: &Mdef) -> Result<PhoneLm, ModelError> {
-        PhoneLm::load(Path::new(DEBIAN_PHONE_LM), mdef)
+impl NgramModel {
+    /// Reads the model in `path`.
+    pub fn load(path: &Path) -> Result<NgramModel, ModelError> {
+        NgramModel::from_bytes(path, crate::model::read(path)?)
     }
 
     /// Reads the model from the bytes of `file` (see the module contract).
-    pub fn parse(file: &Path, data: &[u8], mdef: &Mdef) -> Result<PhoneLm, ModelError> {
+    pub fn parse(file: &Path, data: &[u8]) -> Result<NgramModel, ModelError> {
+        NgramModel::from_bytes(file, data.to_vec())
+    }
+
+    /// Reads the model from the bytes of `file`, keeping them.
+    pub fn from_bytes(file: &Path, data: Vec<u8>) -> Result<NgramModel, ModelError> {
         let malformed = |reason: String| ModelError::Malformed {
             file: file.to_path_buf(),
             reason,
         };
-        let mut c = Reader::new(file, data); // little-endian, as sphinxbase writes it
+        let mut c = Reader::new(file, &data); // little-endian, as sphinxbase writes it
         let magic = c.take(TRIE_MAGIC.len(), "the header")?;
         if magic != TRIE_MAGIC {
             return Err(ModelError::BadMagic {
@@ -184,6 +212,7 @@ impl PhoneLm {
                 let b = c.take_array(QUANT_BINS, 4, what)?;
                 Ok(b.chunks_exact(4)
                     .map(|x| f32::from_le_bytes([x[0], x[1], x[2], x[3]]))
+                    .map(|v| (f64::from(v) * LN_BASE) as f32)
                     .collect())
             };
             for n in 2..order {
@@ -201,7 +230,7 @@ impl PhoneLm {
         let mut first_child = Vec::with_capacity(n1 + 1);
         for (w, r) in raw.chunks_exact(12).enumerate() {
             let f = |k: usize| f32::from_le_bytes([r[k], r[k + 1], r[k + 2], r[k + 3]]);
-            let next = u32::from_le_bytes([r[8], r[9], r[10], r[11]]) as usize;
+            let next = u32::from_le_bytes([r[8], r[9], r[10], r[11]]);
             if w < n1 {
                 let (p, b) = (f(0), f(4));
                 if !p.is_finite() || !b.is_finite() {
@@ -213,17 +242,19 @@ impl PhoneLm {
         }
 
         // the trie's orders
-        let mut packed: Vec<Packed> = Vec::new();
+        let mut layouts: Vec<Layout> = Vec::new();
         let word_bits = required_bits(n1);
         for n in 2..=order {
             let middle = n < order;
             let next_bits = if middle { required_bits(counts[n]) } else { 0 };
             let quant = if middle { 2 * QUANT_BITS } else { QUANT_BITS };
             let total_bits = word_bits + quant + next_bits;
-            let bytes = ((counts[n - 1] + 1) * total_bits).div_ceil(8) + 8;
-            let b = c.take(bytes, &format!("the {n}-gram trie"))?;
-            packed.push(Packed {
-                bytes: b,
+            let len = ((counts[n - 1] + 1) * total_bits).div_ceil(8) + 8;
+            let at = c.pos();
+            c.take(len, &format!("the {n}-gram trie"))?;
+            layouts.push(Layout {
+                at,
+                len,
                 total_bits,
                 word_bits,
                 next_bits,
@@ -262,42 +293,112 @@ impl PhoneLm {
             words.push(name);
         }
 
-        // decode the trie: ranges of children, checked, then every n-gram
-        let ngrams = if order > 1 {
-            decode(&malformed, &counts, &first_child, &packed, &tables)?
-        } else {
-            Vec::new()
-        };
-
-        let sil_word = mdef
-            .silence()
-            .and_then(|s| index.get(&mdef.ci_phones()[s as usize]).copied());
-        let ci_word = mdef
-            .ci_phones()
-            .iter()
-            .enumerate()
-            .map(|(ci, name)| {
-                let own = index.get(name).copied();
-                let filler = mdef.is_filler(ci as u16);
-                match (own, filler) {
-                    (Some(w), false) => w,
-                    _ => own.or(sil_word).unwrap_or(u32::MAX),
-                }
-            })
-            .collect();
-
-        Ok(PhoneLm {
+        let model = NgramModel {
             order,
             counts,
             words,
             index,
             unigrams,
-            ngrams,
-            ci_word,
-        })
+            first_child,
+            data,
+            layouts,
+            tables,
+            unsorted: Vec::new(),
+        };
+        let unsorted = model.validate(&malformed)?;
+        Ok(NgramModel { unsorted, ..model })
     }
 
-    /// The longest n-grams (3 for the en-us phone model).
+    /// Order `n`'s records (2..=N).
+    fn packed(&self, n: usize) -> Packed<'_> {
+        let layout = self.layouts[n - 2];
+        Packed {
+            bytes: &self.data[layout.at..layout.at + layout.len],
+            layout,
+        }
+    }
+
+    /// The children (in order `n + 1`) of record `i` of order `n`.
+    fn children(&self, n: usize, i: usize) -> (usize, usize) {
+        if n == 1 {
+            (
+                self.first_child[i] as usize,
+                self.first_child[i + 1] as usize,
+            )
+        } else {
+            let p = self.packed(n);
+            (p.next(i), p.next(i + 1))
+        }
+    }
+
+    /// Every child range within the next order and in order (sphinx's writer may leave a few
+    /// records past the last range: en-us.lm.bin's unigrams' children end 6 bigrams before
+    /// its count; they are never reached); every
+    /// record's word a word, the words of a context strictly increasing (so lookups may
+    /// binary-search them) and its quantiser codes on filled bins.
+    fn validate(
+        &self,
+        malformed: &dyn Fn(String) -> ModelError,
+    ) -> Result<Vec<Vec<u32>>, ModelError> {
+        let order = self.order;
+        let n1 = self.counts[0];
+        // reach[n - 1]: how many records of order n a lookup can reach
+        let mut reach = vec![n1];
+        for n in 1..order {
+            let (len, child) = (reach[n - 1], self.counts[n]);
+            let next = |i: usize| {
+                if n == 1 {
+                    self.first_child[i] as usize
+                } else {
+                    self.packed(n).next(i)
+                }
+            };
+            let mut prev = 0usize;
+            for i in 0..=len {
+                let v = next(i);
+                if v < prev || v > child {
+                    return Err(malformed(format!(
+                        "{n}-gram {i}'s children start at {v}, out of order or past the {child} of the next order"
+                    )));
+                }
+                prev = v;
+            }
+            reach.push(next(len));
+        }
+        let mut unsorted = vec![Vec::new(); order.saturating_sub(1)];
+        for n in 2..=order {
+            let p = self.packed(n);
+            let (probs, backoffs) = &self.tables[n - 2];
+            for parent in 0..reach[n - 2] {
+                let (a, b) = self.children(n - 1, parent);
+                let mut last: Option<u32> = None;
+                for i in a..b {
+                    let word = p.word(i);
+                    if word as usize >= n1 {
+                        return Err(malformed(format!(
+                            "{n}-gram {i} has word {word}, past the {n1} words"
+                        )));
+                    }
+                    if last.is_some_and(|l| l >= word) && unsorted[n - 2].last() != Some(&(parent as u32)) {
+                        unsorted[n - 2].push(parent as u32);
+                    }
+                    last = Some(word);
+                    let (pc, bc) = p.codes(i);
+                    let prob = probs[pc];
+                    let bo = if p.layout.middle { backoffs[bc] } else { 0.0 };
+                    // an unfilled bin holds sphinx's -inf stand-in (about -1e9 nats here)
+                    if !prob.is_finite() || !bo.is_finite() || prob < -1e5 || bo < -1e5 {
+                        return Err(malformed(format!(
+                            "{n}-gram {i} refers to an empty quantiser bin"
+                        )));
+                    }
+                }
+            }
+        }
+        Ok(unsorted)
+    }
+
+    /// The longest n-grams (3 for the en-us models).
     pub fn order(&self) -> usize {
         self.order
     }
@@ -307,7 +408,7 @@ impl PhoneLm {
         &self.counts
     }
 
-    /// The words (phone names, `<s>`, `</s>`, `<UNK>`), by word id.
+    /// The words, by word id.
     pub fn words(&self) -> &[String] {
         &self.words
     }
@@ -327,16 +428,6 @@ impl PhoneLm {
         self.word("</s>")
     }
 
-    /// The word a CI phone is scored as: its own name, or `SIL` for fillers (`+NSN+`,
-    /// `+SPN+`) and phones the model lacks, as pocketsphinx's allphone search does; `None`
-    /// when neither is there or `ci` is not a phone of the acoustic model it was read for.
-    pub fn ci_word(&self, ci: u16) -> Option<u32> {
-        self.ci_word
-            .get(usize::from(ci))
-            .copied()
-            .filter(|&w| w != u32::MAX)
-    }
-
     /// A unigram's (log-probability, backoff), natural log.
     pub fn unigram(&self, w: u32) -> Option<(f32, f32)> {
         self.unigrams.get(w as usize).copied()
@@ -345,11 +436,49 @@ impl PhoneLm {
     /// An n-gram's (log-probability, backoff), natural log, oldest word first (the backoff of
     /// the longest order is 0); `None` when the model does not have it.
     pub fn ngram(&self, words: &[u32]) -> Option<(f32, f32)> {
-        match words.len() {
-            0 => None,
-            1 => self.unigram(words[0]),
-            n => self.ngrams.get(n - 2)?.get(words).copied(),
+        let (&last, context) = words.split_last()?;
+        if context.is_empty() {
+            return self.unigram(last);
         }
+        let k = words.len();
+        if k > self.order || last as usize >= self.counts[0] {
+            return None;
+        }
+        // the reversed trie: from the predicted word back through its history
+        let mut parent = last as usize;
+        let mut range = self.children(1, parent);
+        let mut i = 0;
+        for (depth, &w) in context.iter().rev().enumerate() {
+            let n = depth + 2;
+            let p = self.packed(n);
+            let (mut lo, mut hi) = range;
+            let mut found = None;
+            if self.unsorted[n - 2].binary_search(&(parent as u32)).is_ok() {
+                found = (lo..hi).find(|&k| p.word(k) == w);
+                lo = hi;
+            }
+            while lo < hi {
+                let mid = (lo + hi) / 2;
+                match p.word(mid).cmp(&w) {
+                    std::cmp::Ordering::Less => lo = mid + 1,
+                    std::cmp::Ordering::Greater => hi = mid,
+                    std::cmp::Ordering::Equal => {
+                        found = Some(mid);
+                        break;
+                    }
+                }
+            }
+            i = found?;
+            parent = i;
+            if n < k {
+                range = self.children(n, i);
+            }
+        }
+        let p = self.packed(k);
+        let (pc, bc) = p.codes(i);
+        let (probs, backoffs) = &self.tables[k - 2];
+        let bo = if p.layout.middle { backoffs[bc] } else { 0.0 };
+        Some((probs[pc], bo))
     }
 
     /// The natural-log probability of word `w` after `history` (oldest first; only its last
@@ -361,12 +490,11 @@ impl PhoneLm {
             return f32::NEG_INFINITY;
         };
         let h = &history[history.len().saturating_sub(self.order - 1)..];
-        let mut key: Vec<u32> = Vec::with_capacity(h.len() + 1);
+        let mut key = [0u32; MAX_ORDER];
         for k in (1..=h.len()).rev() {
-            key.clear();
-            key.extend_from_slice(&h[h.len() - k..]);
-            key.push(w);
-            if let Some((p, _)) = self.ngram(&key) {
+            key[..k].copy_from_slice(&h[h.len() - k..]);
+            key[k] = w;
+            if let Some((p, _)) = self.ngram(&key[..=k]) {
                 return p + self.backoff(h, k);
             }
         }
@@ -378,6 +506,71 @@ impl PhoneLm {
         (k + 1..=h.len())
             .map(|j| self.ngram(&h[h.len() - j..]).map_or(0.0, |(_, b)| b))
             .sum()
+    }
+}
+
+/// An n-gram language model over phone names, bound to an acoustic model's CI phones; the
+/// model's own lookups are reached through it (`Deref`).
+#[derive(Clone, Debug)]
+pub struct PhoneLm {
+    lm: NgramModel,
+    /// Each CI phone's word (fillers and phones the model lacks as `SIL`, as pocketsphinx's
+    /// allphone search maps them); `u32::MAX` when neither is there.
+    ci_word: Vec<u32>,
+}
+
+impl std::ops::Deref for PhoneLm {
+    type Target = NgramModel;
+    fn deref(&self) -> &NgramModel {
+        &self.lm
+    }
+}
+
+impl PhoneLm {
+    /// Reads the model in `path` for the CI phones of `mdef`.
+    pub fn load(path: &Path, mdef: &Mdef) -> Result<PhoneLm, ModelError> {
+        Ok(PhoneLm::bind(NgramModel::load(path)?, mdef))
+    }
+
+    /// Reads Debian's en-us phone model ([`DEBIAN_PHONE_LM`]).
+    pub fn load_debian(mdef: &Mdef) -> Result<PhoneLm, ModelError> {
+        PhoneLm::load(Path::new(DEBIAN_PHONE_LM), mdef)
+    }
+
+    /// Reads the model from the bytes of `file` (see the module contract).
+    pub fn parse(file: &Path, data: &[u8], mdef: &Mdef) -> Result<PhoneLm, ModelError> {
+        Ok(PhoneLm::bind(NgramModel::parse(file, data)?, mdef))
+    }
+
+    /// The model with each of `mdef`'s CI phones bound to its word.
+    fn bind(lm: NgramModel, mdef: &Mdef) -> PhoneLm {
+        let sil_word = mdef
+            .silence()
+            .and_then(|s| lm.word(&mdef.ci_phones()[s as usize]));
+        let ci_word = mdef
+            .ci_phones()
+            .iter()
+            .enumerate()
+            .map(|(ci, name)| {
+                let own = lm.word(name);
+                let filler = mdef.is_filler(ci as u16);
+                match (own, filler) {
+                    (Some(w), false) => w,
+                    _ => own.or(sil_word).unwrap_or(u32::MAX),
+                }
+            })
+            .collect();
+        PhoneLm { lm, ci_word }
+    }
+
+    /// The word a CI phone is scored as: its own name, or `SIL` for fillers (`+NSN+`,
+    /// `+SPN+`) and phones the model lacks, as pocketsphinx's allphone search does; `None`
+    /// when neither is there or `ci` is not a phone of the acoustic model it was read for.
+    pub fn ci_word(&self, ci: u16) -> Option<u32> {
+        self.ci_word
+            .get(usize::from(ci))
+            .copied()
+            .filter(|&w| w != u32::MAX)
     }
 
     /// The natural-log probability of CI phone `phone` after the CI phones `history` (oldest
@@ -405,134 +598,4 @@ fn to_ln(p: f32, b: f32) -> (f32, f32) {
         (f64::from(p) * LN_BASE) as f32,
         (f64::from(b) * LN_BASE) as f32,
     )
-}
-
-type Ngrams = Vec<HashMap<Vec<u32>, (f32, f32)>>;
-
-/// Every n-gram of the trie, its child ranges checked (each within the next order, in
-/// order, the last ending at its count) and its words and codes looked up.
-fn decode(
-    malformed: &dyn Fn(String) -> ModelError,
-    counts: &[usize],
-    first_child: &[usize],
-    packed: &[Packed],
-    tables: &[(Vec<f32>, Vec<f32>)],
-) -> Result<Ngrams, ModelError> {
-    let order = counts.len();
-    let n1 = counts[0];
-    let check_ranges = |what: &str, next: &dyn Fn(usize) -> usize, len: usize, child: usize| {
-        let mut prev = 0usize;
-        for i in 0..=len {
-            let v = next(i);
-            if v < prev || v > child {
-                return Err(malformed(format!(
-                    "{what} {i}'s children start at {v}, out of order or past the {child} of the next order"
-                )));
-            }
-            prev = v;
-        }
-        if next(len) != child {
-            return Err(malformed(format!(
-                "{what}s' children end at {}, not at the {child} of the next order",
-                next(len)
-            )));
-        }
-        Ok(())
-    };
-    check_ranges("unigram", &|i| first_child[i], n1, counts[1])?;
-    for n in 2..order {
-        let p = &packed[n - 2];
-        check_ranges(
-            &format!("{n}-gram"),
-            &|i| p.next(i),
-            counts[n - 1],
-            counts[n],
-        )?;
-    }
-    let mut ngrams: Ngrams = (2..=order)
-        .map(|n| HashMap::with_capacity(counts[n - 1]))
-        .collect();
-    // depth-first over the reversed trie: path[0] is the predicted word, path[k] the k-th
-    // word before it
-    let mut path = Vec::with_capacity(order);
-    for w in 0..n1 {
-        path.clear();
-        path.push(w as u32);
-        walk(
-            malformed,
-            packed,
-            tables,
-            &mut ngrams,
-            &mut path,
-            (first_child[w], first_child[w + 1]),
-            n1,
-        )?;
-    }
-    for (k, m) in ngrams.iter().enumerate() {
-        if m.len() != counts[k + 1] {
-            return Err(malformed(format!(
-                "{} distinct {}-grams, the header says {}",
-                m.len(),
-                k + 2,
-                counts[k + 1]
-            )));
-        }
-    }
-    Ok(ngrams)
-}
-
-fn walk(
-    malformed: &dyn Fn(String) -> ModelError,
-    packed: &[Packed],
-    tables: &[(Vec<f32>, Vec<f32>)],
-    ngrams: &mut Ngrams,
-    path: &mut Vec<u32>,
-    range: (usize, usize),
-    n1: usize,
-) -> Result<(), ModelError> {
-    let depth = path.len(); // the order of the children is depth + 1
-    let p = &packed[depth - 1];
-    let (probs, backoffs) = &tables[depth - 1];
-    let mut last: Option<u32> = None;
-    for i in range.0..range.1 {
-        let word = p.word(i);
-        if word as usize >= n1 {
-            return Err(malformed(format!(
-                "{}-gram {i} has word {word}, past the {n1} words",
-                depth + 1
-            )));
-        }
-        if last.is_some_and(|l| l >= word) {
-            return Err(malformed(format!(
-                "{}-gram {i}: words of a context out of order",
-                depth + 1
-            )));
-        }
-        last = Some(word);
-        let (pc, bc) = p.codes(i);
-        let prob = probs[pc];
-        let bo = if p.middle { backoffs[bc] } else { 0.0 };
-        if !prob.is_finite() || !bo.is_finite() || prob < -1e9 || bo < -1e9 {
-            return Err(malformed(format!(
-                "{}-gram {i} refers to an empty quantiser bin",
-                depth + 1
-            )));
-        }
-        path.push(word);
-        let key: Vec<u32> = path.iter().rev().copied().collect();
-        ngrams[depth - 1].insert(key, to_ln(prob, bo));
-        if p.middle {
-            walk(
-                malformed,
-                packed,
-                tables,
-                ngrams,
-                path,
-                (p.next(i), p.next(i + 1)),
-                n1,
-            )?;
-        }
-        path.pop();
-    }
-    Ok(())
 }

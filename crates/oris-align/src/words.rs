@@ -1,0 +1,585 @@
+//! Word recognition: the best sequence of words in audio whose words are unknown, by a
+//! time-synchronous Viterbi beam search through the vocabulary's lexical tree
+//! ([`crate::lextree`]) weighted by a word n-gram model, as pocketsphinx's first pass
+//! (`fwdtree`) does.
+//!
+//! Contract: [`recognise_words`] takes the model, the 39-dimensional feature frames (100 per
+//! second), the language model, the tree built over it and [`WordOptions`] (pocketsphinx's
+//! defaults), and gives every word and filler it heard in order, covering all frames, each
+//! with its first and end frame (exclusive) and its acoustic score (the mean per-frame
+//! log-likelihood relative to each frame's best senone of the whole model). The search:
+//! each frame the tree is entered once, from the best word that ended the frame before
+//! (and the fillers, silence at `silence_log_prob` and noises at `filler_log_prob`); inside
+//! the tree a path carries its node's unigram lookahead; when a word ends, its lookahead is
+//! taken off and its language-model score put on exactly, `lm_weight` times the natural-log
+//! trigram probability plus `word_insertion`, with the history chosen anew among all the
+//! words that ended where it began (pocketsphinx's `last_phone_transition`), so the history
+//! of the best path into the tree does not decide the word's trigram. Fillers are
+//! transparent to the language model's history. Pruning: `beam` on every state, `phone_beam`
+//! on leaving a phone, `word_beam` on word ends, and at most `max_hmms` phone HMMs a frame
+//! (the best); one word end per pronunciation and frame is kept. The result's score includes
+//! `</s>`. Word-end records that no live path can reach are dropped as the search goes, so
+//! memory does not grow with the length of the audio beyond the words of the result; all
+//! senones are scored, in chunks of frames. Same input, same output.
+
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+use crate::align::AlignError;
+use crate::hmm::{self, NEG, NONE};
+use crate::lextree::LexTree;
+use crate::lm::NgramModel;
+use crate::model::AcousticModel;
+use crate::score::{RelativeScores, SenoneScorer};
+
+/// Frames between sweeps of unreachable word-end records.
+const SWEEP: usize = 256;
+
+/// A filler's record: this bit and its CI phone.
+const FILLER: u32 = 1 << 31;
+/// The record of the utterance's start (`<s>`).
+const START: u32 = u32::MAX;
+
+/// Search settings; the defaults are pocketsphinx 5's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WordOptions {
+    /// States more than this far (natural log) below the frame's best are dropped
+    /// (`-beam` 1e-48).
+    pub beam: f32,
+    /// A phone is left only within this of the frame's best (`-pbeam` 1e-48).
+    pub phone_beam: f32,
+    /// Word ends more than this below the frame's best word end are dropped (`-wbeam` 7e-29).
+    pub word_beam: f32,
+    /// Weight of the language model's log-probabilities (`-lw` 6.5).
+    pub lm_weight: f32,
+    /// Natural-log score added for every word (`-wip` 0.65).
+    pub word_insertion: f32,
+    /// Natural-log score of entering silence (`-silprob` 0.005).
+    pub silence_log_prob: f32,
+    /// Natural-log score of entering a noise filler (`-fillprob` 1e-8).
+    pub filler_log_prob: f32,
+    /// The most phone HMMs kept a frame (`-maxhmmpf` 30000).
+    pub max_hmms: usize,
+    /// The most word ends kept a frame, the best (`-maxwpf`; pocketsphinx's default is no
+    /// limit).
+    pub max_words: usize,
+}
+
+impl Default for WordOptions {
+    fn default() -> Self {
+        WordOptions {
+            beam: -(1e-48f64.ln()) as f32,
+            phone_beam: -(1e-48f64.ln()) as f32,
+            word_beam: -(7e-29f64.ln()) as f32,
+            lm_weight: 6.5,
+            word_insertion: 0.65f32.ln(),
+            silence_log_prob: 0.005f32.ln(),
+            filler_log_prob: 1e-8f32.ln(),
+            max_hmms: 30_000,
+            max_words: usize::MAX,
+        }
+    }
+}
+
+/// A word or filler the search heard.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RecognisedWord {
+    /// The pronunciation, an index into [`LexTree::vocabulary`]; `None` for a filler.
+    pub pronunciation: Option<u32>,
+    /// The filler's CI phone, for a filler.
+    pub filler: Option<u16>,
+    /// First frame.
+    pub start: usize,
+    /// End frame (exclusive).
+    pub end: usize,
+    /// Mean per-frame acoustic log-likelihood relative to each frame's best senone (<= 0).
+    pub score: f32,
+}
+
+/// A word end kept for the backtrace and for the histories of the words after it.
+#[derive(Clone, Copy, Debug)]
+struct WordEnd {
+    /// A pronunciation, `FILLER | ci`, or [`START`].
+    what: u32,
+    start: u32,
+    end: u32,
+    /// The word end before it, or [`NONE`].
+    prev: u32,
+    /// The language model's history after it: the two last words, older first ([`NONE`]
+    /// for none).
+    hist: [u32; 2],
+    /// The path's score at its end (absolute).
+    score: f64,
+    /// Its acoustic part.
+    acoustic: f32,
+}
+
+/// The best word sequence of `frames` (see the module contract).
+pub fn recognise_words(
+    model: &AcousticModel,
+    frames: &[[f32; 39]],
+    lm: &NgramModel,
+    tree: &LexTree,
+    options: &WordOptions,
+) -> Result<Vec<RecognisedWord>, AlignError> {
+    if frames.is_empty() {
+        return Err(AlignError::NoFrames);
+    }
+    if frames.len() < 3 {
+        return Err(AlignError::TooShortToRecognise {
+            frames: frames.len(),
+        });
+    }
+    let senones: Vec<u16> = (0..model.mdef.n_senones().min(usize::from(u16::MAX)) as u16).collect();
+    let scorer = SenoneScorer::new(model, &senones);
+    let mut result = Err(AlignError::NoPath);
+    for beam in hmm::widening(options.beam) {
+        let o = WordOptions {
+            beam,
+            phone_beam: options.phone_beam.max(beam),
+            word_beam: options.word_beam * (beam / options.beam),
+            ..*options
+        };
+        result = Search::new(model, lm, tree, &o).run(&scorer, frames);
+        if result.is_ok() {
+            break;
+        }
+    }
+    result
+}
+
+/// One search's state.
+struct Search<'a> {
+    model: &'a AcousticModel,
+    lm: &'a NgramModel,
+    tree: &'a LexTree,
+    o: &'a WordOptions,
+    score: Vec<[f32; 3]>,
+    token: Vec<[u32; 3]>,
+    entry: Vec<f32>,
+    entry_token: Vec<u32>,
+    listed: Vec<bool>,
+    next: Vec<u32>,
+    ends: Vec<WordEnd>,
+    /// (end frame, first word end with it), in order.
+    groups: Vec<(u32, u32)>,
+    /// Per pronunciation and filler phone: the frame it last ended in, and the record.
+    last_end: Vec<(u32, u32)>,
+    offset: f64,
+    silence: Option<u16>,
+    /// Per (end frame of a group, word): the best word end of the group to follow with the
+    /// word, its score with the word's language-model score and the history after it. A
+    /// word ends in many frames after the same start, and this is the same each time.
+    best_history: HashMap<(u32, u32), (f64, u32, [u32; 2]), BuildHasherDefault<PairHasher>>,
+}
+
+/// A hasher for pairs of ids (std's SipHash costs more than the lookup it saves).
+#[derive(Default)]
+struct PairHasher(u64);
+
+impl Hasher for PairHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(8) ^ u64::from(b)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        }
+    }
+    fn write_u32(&mut self, v: u32) {
+        self.0 = (self.0.rotate_left(32) ^ u64::from(v)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    }
+}
+
+impl<'a> Search<'a> {
+    fn new(
+        model: &'a AcousticModel,
+        lm: &'a NgramModel,
+        tree: &'a LexTree,
+        o: &'a WordOptions,
+    ) -> Self {
+        let n = tree.nodes.len();
+        let bos = lm.start().unwrap_or(NONE);
+        Search {
+            model,
+            lm,
+            tree,
+            o,
+            score: vec![[NEG; 3]; n],
+            token: vec![[NONE; 3]; n],
+            entry: vec![NEG; n],
+            entry_token: vec![NONE; n],
+            listed: vec![false; n],
+            next: Vec::new(),
+            ends: vec![WordEnd {
+                what: START,
+                start: 0,
+                end: 0,
+                prev: NONE,
+                hist: [NONE, bos],
+                score: 0.0,
+                acoustic: 0.0,
+            }],
+            groups: vec![(0, 0)],
+            last_end: vec![
+                (u32::MAX, NONE);
+                tree.vocabulary.len() + model.mdef.ci_phones().len()
+            ],
+            offset: 0.0,
+            silence: model.mdef.silence(),
+            best_history: HashMap::default(),
+        }
+    }
+
+    fn list(&mut self, b: u32) {
+        if !self.listed[b as usize] {
+            self.listed[b as usize] = true;
+            self.next.push(b);
+        }
+    }
+
+    fn enter(&mut self, b: u32, score: f32, token: u32) {
+        let i = b as usize;
+        if score > self.entry[i] {
+            self.entry[i] = score;
+            self.entry_token[i] = token;
+        }
+        self.list(b);
+    }
+
+    fn filler_penalty(&self, ci: u16) -> f32 {
+        if Some(ci) == self.silence {
+            self.o.silence_log_prob
+        } else {
+            self.o.filler_log_prob
+        }
+    }
+
+    /// Enters the tree's roots and the fillers from word end `k` (relative score `s`).
+    fn enter_all(&mut self, k: u32, s: f32) {
+        let tree = self.tree;
+        for &r in &tree.roots {
+            self.enter(r, s + tree.lookahead[r as usize], k);
+        }
+        for &(f, ci) in &tree.fillers {
+            self.enter(f, s + self.filler_penalty(ci), k);
+        }
+    }
+
+    /// The word ends that ended in the same frame as `k`.
+    fn group(&self, k: u32) -> std::ops::Range<usize> {
+        let end = self.ends[k as usize].end;
+        let g = self.groups.partition_point(|&(e, _)| e < end);
+        let first = self.groups[g].1 as usize;
+        let last = self
+            .groups
+            .get(g + 1)
+            .map_or(self.ends.len(), |&(_, f)| f as usize);
+        first..last
+    }
+
+    /// The weighted language-model score of `word` after the history `hist`.
+    fn lm_score(&self, hist: [u32; 2], word: u32) -> f32 {
+        let (h, n) = hist_slice(hist);
+        self.o.lm_weight * self.lm.word_log_prob(&h[..n], word) + self.o.word_insertion
+    }
+
+    fn run(
+        mut self,
+        scorer: &SenoneScorer,
+        frames: &[[f32; 39]],
+    ) -> Result<Vec<RecognisedWord>, AlignError> {
+        let tree = self.tree;
+        let transitions = &self.model.transitions;
+        let n_vocab = tree.vocabulary.len();
+        let mut scores = RelativeScores::new(scorer, frames);
+        self.enter_all(0, 0.0);
+        let mut cur: Vec<u32> = Vec::new();
+        let mut tops: Vec<f32> = Vec::new();
+        let mut candidates: Vec<(u32, f32, u32)> = Vec::new();
+        for t in 0..frames.len() {
+            let row = scores.frame(t);
+            std::mem::swap(&mut cur, &mut self.next);
+            self.next.clear();
+            let mut best = NEG;
+            for &b in &cur {
+                let i = b as usize;
+                self.listed[i] = false;
+                let node = &tree.nodes[i];
+                let tr = &transitions[usize::from(node.transition)].log_prob;
+                let s = node.senones;
+                let sen = [
+                    row[usize::from(s[0])],
+                    row[usize::from(s[1])],
+                    row[usize::from(s[2])],
+                ];
+                let et = self.entry_token[i];
+                let (ns, nt, top) =
+                    hmm::step(&self.score[i], &self.token[i], tr, self.entry[i], sen, || et);
+                self.score[i] = ns;
+                self.token[i] = nt;
+                self.entry[i] = NEG;
+                self.entry_token[i] = NONE;
+                best = best.max(top);
+            }
+            if best == NEG {
+                return Err(AlignError::NoPath);
+            }
+            let mut threshold = best - self.o.beam;
+            if cur.len() > self.o.max_hmms {
+                tops.clear();
+                tops.extend(cur.iter().map(|&b| {
+                    let s = self.score[b as usize];
+                    s[0].max(s[1]).max(s[2])
+                }));
+                let k = self.o.max_hmms;
+                tops.select_nth_unstable_by(k, |a, b| b.total_cmp(a));
+                threshold = threshold.max(tops[k]);
+            }
+            self.offset += f64::from(best);
+            candidates.clear();
+            let phone_floor = -self.o.phone_beam;
+            for &b in &cur {
+                let i = b as usize;
+                let mut alive = false;
+                for v in self.score[i].iter_mut() {
+                    if *v >= threshold && *v > NEG {
+                        *v -= best;
+                        alive = true;
+                    } else {
+                        *v = NEG;
+                    }
+                }
+                if !alive {
+                    continue;
+                }
+                self.list(b);
+                let node = tree.nodes[i];
+                let tr = &transitions[usize::from(node.transition)].log_prob;
+                let (x, tk) = hmm::exit(&self.score[i], &self.token[i], tr);
+                if x < phone_floor || tk == NONE {
+                    continue;
+                }
+                let la = tree.lookahead[i];
+                for &c in &tree.children[node.children.0 as usize..node.children.1 as usize] {
+                    self.enter(c, x + tree.lookahead[c as usize] - la, tk);
+                }
+                for &k in &tree.ends[node.ends.0 as usize..node.ends.1 as usize] {
+                    candidates.push((k, x - la, tk));
+                }
+                if let Some(&(_, ci)) = tree.fillers.iter().find(|&&(f, _)| f == b) {
+                    candidates.push((FILLER | u32::from(ci), x, tk));
+                }
+            }
+            // word ends after frame t
+            let end = (t + 1) as u32;
+            let first = self.ends.len();
+            let mut best_end = NEG as f64;
+            for &(what, x, tk) in &candidates {
+                let x = self.offset + f64::from(x);
+                let p = self.ends[tk as usize];
+                let (score, prev, hist, acoustic) = if what & FILLER != 0 {
+                    let pen = self.filler_penalty((what & !FILLER) as u16);
+                    let acoustic = x - p.score - f64::from(pen);
+                    (x, tk, p.hist, acoustic)
+                } else {
+                    let w = tree.vocabulary[what as usize].word;
+                    let acoustic = x - p.score;
+                    let bestp = match self.best_history.get(&(p.end, w)) {
+                        Some(&b) => b,
+                        None => {
+                            let mut bestp = (f64::NEG_INFINITY, NONE, [NONE; 2]);
+                            // the group is best first, and no word scores above 0
+                            let ceiling = f64::from(self.o.word_insertion);
+                            for k in self.group(tk) {
+                                let b = &self.ends[k];
+                                if b.score + ceiling <= bestp.0 {
+                                    break;
+                                }
+                                let v = b.score + f64::from(self.lm_score(b.hist, w));
+                                if v > bestp.0 {
+                                    bestp = (v, k as u32, [b.hist[1], w]);
+                                }
+                            }
+                            self.best_history.insert((p.end, w), bestp);
+                            bestp
+                        }
+                    };
+                    (acoustic + bestp.0, bestp.1, bestp.2, acoustic)
+                };
+                if !score.is_finite() {
+                    continue;
+                }
+                let slot = if what & FILLER != 0 {
+                    n_vocab + (what & !FILLER) as usize
+                } else {
+                    what as usize
+                };
+                let record = WordEnd {
+                    what,
+                    start: p.end,
+                    end,
+                    prev,
+                    hist,
+                    score,
+                    acoustic: acoustic as f32,
+                };
+                match self.last_end[slot] {
+                    (e, k) if e == end => {
+                        if score > self.ends[k as usize].score {
+                            self.ends[k as usize] = record;
+                        }
+                    }
+                    _ => {
+                        self.last_end[slot] = (end, self.ends.len() as u32);
+                        self.ends.push(record);
+                    }
+                }
+                best_end = best_end.max(score);
+            }
+            if self.ends.len() > first {
+                // the word beam, then the tree entered from the best
+                let floor = best_end - f64::from(self.o.word_beam);
+                let mut kept = first;
+                for k in first..self.ends.len() {
+                    if self.ends[k].score >= floor {
+                        self.ends[kept] = self.ends[k];
+                        kept += 1;
+                    }
+                }
+                self.ends.truncate(kept);
+                // best first (ties by pronunciation, so that the order is the same every run)
+                self.ends[first..]
+                    .sort_by(|a, b| b.score.total_cmp(&a.score).then(a.what.cmp(&b.what)));
+                self.ends.truncate(first + (kept - first).min(self.o.max_words.max(1)));
+                self.groups.push((end, first as u32));
+                let s = (self.ends[first].score - self.offset) as f32;
+                self.enter_all(first as u32, s);
+            }
+            if t % SWEEP == SWEEP - 1 {
+                self.sweep();
+            }
+        }
+        self.finish(frames.len())
+    }
+
+    /// Drops the word ends no live state or pending entry reaches (keeping the whole group
+    /// of each one reached, for the histories of the words it starts) and renumbers.
+    fn sweep(&mut self) {
+        let mut keep = vec![false; self.ends.len()];
+        keep[0] = true;
+        let mut roots: Vec<u32> = Vec::new();
+        for &b in &self.next {
+            let i = b as usize;
+            for j in 0..3 {
+                if self.score[i][j] > NEG && self.token[i][j] != NONE {
+                    roots.push(self.token[i][j]);
+                }
+            }
+            if self.entry_token[i] != NONE {
+                roots.push(self.entry_token[i]);
+            }
+        }
+        roots.sort_unstable();
+        roots.dedup();
+        for &r in &roots {
+            for k in self.group(r) {
+                let mut k = k as u32;
+                while k != NONE && !keep[k as usize] {
+                    keep[k as usize] = true;
+                    k = self.ends[k as usize].prev;
+                }
+            }
+        }
+        let mut map = vec![NONE; self.ends.len()];
+        let mut kept = 0usize;
+        for i in 0..self.ends.len() {
+            if keep[i] {
+                map[i] = kept as u32;
+                let mut e = self.ends[i];
+                if e.prev != NONE {
+                    e.prev = map[e.prev as usize];
+                }
+                self.ends[kept] = e;
+                kept += 1;
+            }
+        }
+        self.ends.truncate(kept);
+        self.groups.clear();
+        for (i, e) in self.ends.iter().enumerate() {
+            if self.groups.last().is_none_or(|&(end, _)| end != e.end) {
+                self.groups.push((e.end, i as u32));
+            }
+        }
+        for &b in &self.next {
+            let i = b as usize;
+            for j in 0..3 {
+                let t = self.token[i][j];
+                self.token[i][j] = if self.score[i][j] == NEG || t == NONE {
+                    NONE
+                } else {
+                    map[t as usize]
+                };
+            }
+            let t = self.entry_token[i];
+            if t != NONE {
+                self.entry_token[i] = map[t as usize];
+            }
+        }
+        for slot in self.last_end.iter_mut() {
+            *slot = (u32::MAX, NONE);
+        }
+        self.best_history.clear();
+    }
+
+    /// The best path among the words that end at the last frame, `</s>` scored.
+    fn finish(self, n_frames: usize) -> Result<Vec<RecognisedWord>, AlignError> {
+        let last = n_frames as u32;
+        let eos = self.lm.end();
+        let mut best = (f64::NEG_INFINITY, NONE);
+        for (k, e) in self.ends.iter().enumerate() {
+            if e.end != last || e.what == START {
+                continue;
+            }
+            let v = e.score
+                + eos.map_or(0.0, |w| {
+                    let (h, n) = hist_slice(e.hist);
+                    f64::from(self.o.lm_weight * self.lm.word_log_prob(&h[..n], w))
+                });
+            if v > best.0 {
+                best = (v, k as u32);
+            }
+        }
+        if best.1 == NONE {
+            return Err(AlignError::NoPath);
+        }
+        let mut path = Vec::new();
+        let mut k = best.1;
+        while k != NONE {
+            let e = self.ends[k as usize];
+            if e.what != START {
+                let len = (e.end - e.start).max(1) as f32;
+                let filler = e.what & FILLER != 0;
+                path.push(RecognisedWord {
+                    pronunciation: (!filler).then_some(e.what),
+                    filler: filler.then_some((e.what & !FILLER) as u16),
+                    start: e.start as usize,
+                    end: e.end as usize,
+                    score: e.acoustic / len,
+                });
+            }
+            k = e.prev;
+        }
+        path.reverse();
+        Ok(path)
+    }
+}
+
+/// The words of a history, older first, and how many there are.
+fn hist_slice(hist: [u32; 2]) -> ([u32; 2], usize) {
+    match hist {
+        [NONE, NONE] => ([0, 0], 0),
+        [NONE, b] | [b, NONE] => ([b, 0], 1),
+        [a, b] => ([a, b], 2),
+    }
+}

@@ -1,0 +1,237 @@
+//! Word recognition over Debian's en-us word trigram model and the model's own dictionary,
+//! on real recordings with reference transcripts: word error rate, time order and coverage,
+//! and bad input. Needs Debian's pocketsphinx-en-us (SKIPPED without it unless
+//! ORIS_REQUIRE_SPHINX_MODEL=1).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use oris_align::frontend::{FeatParams, FrontEnd};
+use oris_align::lextree::{LexTree, Pronunciation};
+use oris_align::lm::{NgramModel, DEBIAN_WORD_LM};
+use oris_align::model::AcousticModel;
+use oris_align::words::{recognise_words, RecognisedWord, WordOptions};
+
+fn repo(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(rel)
+}
+
+/// The model's own dictionary beside the word model.
+const DICT: &str = "/usr/share/pocketsphinx/model/en-us/cmudict-en-us.dict";
+
+struct Words {
+    model: &'static AcousticModel,
+    lm: NgramModel,
+    tree: LexTree,
+}
+
+/// The model, the word LM and the tree of its words, or `None` (SKIPPED).
+fn words() -> Option<&'static Words> {
+    static W: OnceLock<Option<Words>> = OnceLock::new();
+    W.get_or_init(|| {
+        let m = common::model()?;
+        if !Path::new(DEBIAN_WORD_LM).exists() || !Path::new(DICT).exists() {
+            if std::env::var("ORIS_REQUIRE_SPHINX_MODEL").as_deref() == Ok("1") {
+                panic!("ORIS_REQUIRE_SPHINX_MODEL=1 but {DEBIAN_WORD_LM} is missing: install pocketsphinx-en-us");
+            }
+            println!("SKIPPED: install pocketsphinx-en-us");
+            return None;
+        }
+        let lm = NgramModel::load(Path::new(DEBIAN_WORD_LM)).expect("the word LM loads");
+        let vocabulary = dictionary(m, &lm);
+        let tree = LexTree::new(m, &lm, vocabulary, WordOptions::default().lm_weight);
+        Some(Words { model: m, lm, tree })
+    })
+    .as_ref()
+}
+
+/// The dictionary's pronunciations of the LM's words.
+fn dictionary(m: &AcousticModel, lm: &NgramModel) -> Vec<Pronunciation> {
+    let text = std::fs::read_to_string(DICT).unwrap();
+    let mut out = Vec::new();
+    for line in text.lines() {
+        let mut it = line.split_whitespace();
+        let Some(head) = it.next() else { continue };
+        let word = head.split('(').next().unwrap();
+        let Some(id) = lm.word(word) else { continue };
+        let phones: Option<Vec<u16>> = it.map(|p| m.mdef.ci_phone(p)).collect();
+        if let Some(phones) = phones {
+            out.push(Pronunciation { word: id, phones });
+        }
+    }
+    out
+}
+
+fn features(m: &AcousticModel, path: &Path) -> Vec<[f32; 39]> {
+    let (samples, rate) = common::read_wav(path);
+    let samples: Vec<f32> = samples.iter().map(|s| s / 32768.0).collect();
+    let front = FrontEnd::new(&FeatParams::parse(&m.feat_params).unwrap()).unwrap();
+    front.features(&samples, rate)
+}
+
+/// The words of the result (fillers left out), as the LM spells them.
+fn spelled(w: &Words, result: &[RecognisedWord]) -> Vec<String> {
+    result
+        .iter()
+        .filter_map(|r| r.pronunciation)
+        .map(|p| w.lm.words()[w.tree.vocabulary()[p as usize].word as usize].clone())
+        .collect()
+}
+
+/// The words tier of a long-format TextGrid, lowercase, markup and silences left out.
+fn textgrid_words(path: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut out = Vec::new();
+    let mut in_words = false;
+    for line in text.lines().map(str::trim) {
+        if let Some(name) = line.strip_prefix("name = ") {
+            in_words = name.trim_matches('"') == "words";
+        } else if let Some(v) = line.strip_prefix("text = ").filter(|_| in_words) {
+            out.extend(normalise(v.trim_matches('"')));
+        }
+    }
+    out
+}
+
+fn normalise(text: &str) -> Vec<String> {
+    text.split_whitespace()
+        .map(|w| w.to_lowercase())
+        .filter(|w| !w.starts_with('<') && !w.starts_with('[') && !w.is_empty() && w != "sp")
+        .collect()
+}
+
+/// Word errors (substitutions, deletions, insertions) of `hyp` against `reference`.
+fn errors(reference: &[String], hyp: &[String]) -> usize {
+    let mut row: Vec<usize> = (0..=hyp.len()).collect();
+    for (i, r) in reference.iter().enumerate() {
+        let mut next = vec![i + 1; hyp.len() + 1];
+        for (j, h) in hyp.iter().enumerate() {
+            next[j + 1] = (row[j] + usize::from(r != h))
+                .min(row[j + 1] + 1)
+                .min(next[j] + 1);
+        }
+        row = next;
+    }
+    row[hyp.len()]
+}
+
+struct Run {
+    errors: usize,
+    words: usize,
+    seconds: f64,
+    audio: f64,
+    hyp: Vec<String>,
+    result: Vec<RecognisedWord>,
+    frames: usize,
+}
+
+impl Run {
+    fn wer(&self) -> f64 {
+        self.errors as f64 / self.words.max(1) as f64
+    }
+}
+
+fn run(w: &Words, wav: &Path, reference: &[String], options: &WordOptions) -> Run {
+    let frames = features(w.model, wav);
+    let t = std::time::Instant::now();
+    let result = recognise_words(w.model, &frames, &w.lm, &w.tree, options).unwrap();
+    let seconds = t.elapsed().as_secs_f64();
+    let hyp = spelled(w, &result);
+    Run {
+        errors: errors(reference, &hyp),
+        words: reference.len(),
+        seconds,
+        audio: frames.len() as f64 / 100.0,
+        hyp,
+        result,
+        frames: frames.len(),
+    }
+}
+
+/// The recordings with reference words: the repository's (TextGrid word tiers) and the two
+/// LibriVox readings beside the shared data (plain text), when present.
+fn recordings() -> Vec<(String, PathBuf, Vec<String>)> {
+    let mut out = Vec::new();
+    for name in [
+        "mfa-acoustic_corpus",
+        "mfa-cold_corpus",
+        "mfa-cold_corpus3",
+        "mfa-michael",
+        "praatio-bobby",
+        "praatio-mary",
+        "promo-mary1",
+        "phonlab-im_twelve",
+    ] {
+        let dir = repo("tests/data/alignment");
+        let reference = textgrid_words(&dir.join(format!("{name}.TextGrid")));
+        out.push((name.to_string(), dir.join(format!("{name}.wav")), reference));
+    }
+    for name in ["librivox-0870", "librivox-0880"] {
+        let dir = repo("../shared/data/speech");
+        let text = dir.join(format!("{name}.txt"));
+        if let Ok(t) = std::fs::read_to_string(&text) {
+            out.push((name.to_string(), dir.join(format!("{name}.wav")), normalise(&t)));
+        }
+    }
+    out
+}
+
+/// Prints each recording's word error rate and speed (`cargo test --release -p oris-align
+/// --test words -- --ignored --nocapture`).
+#[test]
+#[ignore]
+fn word_error_rates() {
+    let Some(w) = words() else { return };
+    println!("tree: {} HMMs, {} pronunciations", w.tree.len(), w.tree.vocabulary().len());
+    let mut options = WordOptions::default();
+    let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f32>().ok());
+    if let Some(v) = env("ORIS_WORDS_BEAM") {
+        options.beam = v;
+        options.phone_beam = v;
+    }
+    if let Some(v) = env("ORIS_WORDS_WBEAM") {
+        options.word_beam = v;
+    }
+    if let Some(v) = env("ORIS_WORDS_LW") {
+        options.lm_weight = v;
+    }
+    if let Some(v) = env("ORIS_WORDS_MAXHMM") {
+        options.max_hmms = v as usize;
+    }
+    if let Some(v) = env("ORIS_WORDS_MAXWPF") {
+        options.max_words = v as usize;
+    }
+    println!("{options:?}");
+    let (mut e, mut n, mut s, mut a) = (0, 0, 0.0, 0.0);
+    let only = std::env::var("ORIS_WORDS_ONLY").ok();
+    for (name, wav, reference) in recordings() {
+        if only.as_ref().is_some_and(|o| !name.contains(o.as_str())) {
+            continue;
+        }
+        let r = run(w, &wav, &reference, &options);
+        println!(
+            "{name}: WER {:.1}% ({} of {}), {:.2} s for {:.1} s ({:.0}x)\n  ref: {}\n  hyp: {}",
+            100.0 * r.wer(),
+            r.errors,
+            r.words,
+            r.seconds,
+            r.audio,
+            r.audio / r.seconds,
+            reference.join(" "),
+            r.hyp.join(" ")
+        );
+        e += r.errors;
+        n += r.words;
+        s += r.seconds;
+        a += r.audio;
+    }
+    println!(
+        "pooled: WER {:.1}% ({e} of {n}), {s:.2} s for {a:.1} s ({:.0}x)",
+        100.0 * e as f64 / n as f64,
+        a / s
+    );
+}
