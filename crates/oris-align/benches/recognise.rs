@@ -1,17 +1,42 @@
-//! Phone recognition of a real recording: the 26.7 s of
+//! Phone and word recognition of a real recording: the 26.7 s of
 //! tests/data/alignment/mfa-acoustic_corpus.wav (features computed once, outside the timing),
-//! with the en-us phone trigram model and without a language model. Target: well over 10x
-//! real time on one core (26.7 s of speech in under 2.67 s; measured 0.57 s with the trigram,
-//! 0.26 s without a language model).
+//! with the en-us phone trigram model and without a language model, and words with the en-us
+//! word trigram model over the model's own dictionary (the tree built once, outside the
+//! timing; its building and the model's reading apart). Target: over 10x real time on one
+//! core (26.7 s of speech in under 2.67 s; measured 0.57 s with the phone trigram, 0.26 s
+//! without a language model; words: see docs/alignment.md).
 //! Needs Debian's `pocketsphinx-en-us`; without it the benchmark says so and measures nothing.
 
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use oris_align::frontend::{FeatParams, FrontEnd};
-use oris_align::lm::PhoneLm;
+use oris_align::lextree::{LexTree, Pronunciation};
+use oris_align::lm::{NgramModel, PhoneLm, DEBIAN_WORD_LM};
 use oris_align::model::AcousticModel;
 use oris_align::recognise::{recognise, RecogniseOptions};
+use oris_align::words::{recognise_words, WordOptions};
+
+/// The model's own dictionary beside the word model.
+const DICT: &str = "/usr/share/pocketsphinx/model/en-us/cmudict-en-us.dict";
+
+/// The dictionary's pronunciations of the LM's words.
+fn dictionary(m: &AcousticModel, lm: &NgramModel) -> Vec<Pronunciation> {
+    let text = std::fs::read_to_string(DICT).unwrap();
+    let mut out = Vec::new();
+    for line in text.lines() {
+        let mut it = line.split_whitespace();
+        let Some(head) = it.next() else { continue };
+        let Some(id) = lm.word(head.split('(').next().unwrap()) else {
+            continue;
+        };
+        let phones: Option<Vec<u16>> = it.map(|p| m.mdef.ci_phone(p)).collect();
+        if let Some(phones) = phones {
+            out.push(Pronunciation { word: id, phones });
+        }
+    }
+    out
+}
 
 /// The samples of a 16-bit PCM mono WAV in [-1, 1], and its rate.
 fn read_wav(path: &Path) -> (Vec<f32>, u32) {
@@ -64,6 +89,27 @@ fn bench(c: &mut Criterion) {
             let f = front.features(std::hint::black_box(&samples), rate);
             recognise(&model, &f, Some(&lm), &options).unwrap()
         })
+    });
+    group.finish();
+    let Ok(words_lm) = NgramModel::load(Path::new(DEBIAN_WORD_LM)) else {
+        eprintln!("SKIPPED words: no {DEBIAN_WORD_LM}");
+        return;
+    };
+    let wo = WordOptions::default();
+    let vocabulary = dictionary(&model, &words_lm);
+    let tree = LexTree::new(&model, &words_lm, vocabulary.clone(), wo.lm_weight);
+    let mut group = c.benchmark_group("recognise words 26.7 s");
+    group.sample_size(10);
+    group.bench_function("word trigram", |b| {
+        b.iter(|| {
+            recognise_words(&model, std::hint::black_box(&frames), &words_lm, &tree, &wo).unwrap()
+        })
+    });
+    group.bench_function("read en-us.lm.bin", |b| {
+        b.iter(|| NgramModel::load(Path::new(DEBIAN_WORD_LM)).unwrap())
+    });
+    group.bench_function("build the lexical tree", |b| {
+        b.iter(|| LexTree::new(&model, &words_lm, vocabulary.clone(), wo.lm_weight))
     });
     group.finish();
 }

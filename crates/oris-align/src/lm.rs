@@ -379,7 +379,9 @@ impl NgramModel {
                             "{n}-gram {i} has word {word}, past the {n1} words"
                         )));
                     }
-                    if last.is_some_and(|l| l >= word) && unsorted[n - 2].last() != Some(&(parent as u32)) {
+                    if last.is_some_and(|l| l >= word)
+                        && unsorted[n - 2].last() != Some(&(parent as u32))
+                    {
                         unsorted[n - 2].push(parent as u32);
                     }
                     last = Some(word);

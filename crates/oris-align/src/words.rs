@@ -4,8 +4,7 @@
 //! (`fwdtree`) does.
 //!
 //! Contract: [`recognise_words`] takes the model, the 39-dimensional feature frames (100 per
-//! second), the language model, the tree built over it and [`WordOptions`] (pocketsphinx's
-//! defaults), and gives every word and filler it heard in order, covering all frames, each
+//! second), the language model, the tree built over it and [`WordOptions`], and gives every word and filler it heard in order, covering all frames, each
 //! with its first and end frame (exclusive) and its acoustic score (the mean per-frame
 //! log-likelihood relative to each frame's best senone of the whole model). The search:
 //! each frame the tree is entered once, from the best word that ended the frame before
@@ -40,15 +39,19 @@ const FILLER: u32 = 1 << 31;
 /// The record of the utterance's start (`<s>`).
 const START: u32 = u32::MAX;
 
-/// Search settings; the defaults are pocketsphinx 5's.
+/// Search settings. The language weight, insertion and filler probabilities are
+/// pocketsphinx 5's defaults; the beams are narrower than its (`-beam` and `-pbeam` 1e-48,
+/// 110.5 nats; `-wbeam` 7e-29, 64.8 nats; no limit on words a frame), which gave the same
+/// words on the reference recordings at three times the time (docs/alignment.md).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WordOptions {
     /// States more than this far (natural log) below the frame's best are dropped
-    /// (`-beam` 1e-48).
+    /// (`-beam`): 80 (1e-35).
     pub beam: f32,
-    /// A phone is left only within this of the frame's best (`-pbeam` 1e-48).
+    /// A phone is left only within this of the frame's best (`-pbeam`): 80.
     pub phone_beam: f32,
-    /// Word ends more than this below the frame's best word end are dropped (`-wbeam` 7e-29).
+    /// Word ends more than this below the frame's best word end are dropped (`-wbeam`): 50
+    /// (2e-22).
     pub word_beam: f32,
     /// Weight of the language model's log-probabilities (`-lw` 6.5).
     pub lm_weight: f32,
@@ -60,23 +63,22 @@ pub struct WordOptions {
     pub filler_log_prob: f32,
     /// The most phone HMMs kept a frame (`-maxhmmpf` 30000).
     pub max_hmms: usize,
-    /// The most word ends kept a frame, the best (`-maxwpf`; pocketsphinx's default is no
-    /// limit).
+    /// The most word ends kept a frame, the best (`-maxwpf`): 20.
     pub max_words: usize,
 }
 
 impl Default for WordOptions {
     fn default() -> Self {
         WordOptions {
-            beam: -(1e-48f64.ln()) as f32,
-            phone_beam: -(1e-48f64.ln()) as f32,
-            word_beam: -(7e-29f64.ln()) as f32,
+            beam: 80.0,
+            phone_beam: 80.0,
+            word_beam: 50.0,
             lm_weight: 6.5,
             word_insertion: 0.65f32.ln(),
             silence_log_prob: 0.005f32.ln(),
             filler_log_prob: 1e-8f32.ln(),
             max_hmms: 30_000,
-            max_words: usize::MAX,
+            max_words: 20,
         }
     }
 }
@@ -221,10 +223,7 @@ impl<'a> Search<'a> {
                 acoustic: 0.0,
             }],
             groups: vec![(0, 0)],
-            last_end: vec![
-                (u32::MAX, NONE);
-                tree.vocabulary.len() + model.mdef.ci_phones().len()
-            ],
+            last_end: vec![(u32::MAX, NONE); tree.vocabulary.len() + model.mdef.ci_phones().len()],
             offset: 0.0,
             silence: model.mdef.silence(),
             best_history: HashMap::default(),
@@ -297,8 +296,16 @@ impl<'a> Search<'a> {
         let mut cur: Vec<u32> = Vec::new();
         let mut tops: Vec<f32> = Vec::new();
         let mut candidates: Vec<(u32, f32, u32)> = Vec::new();
+        let mut row: Vec<f32> = Vec::with_capacity(tree.n_senones + tree.composites.len());
         for t in 0..frames.len() {
-            let row = scores.frame(t);
+            // the frame's senone scores, then the composites' (the best of their members)
+            row.clear();
+            row.extend_from_slice(scores.frame(t));
+            for &(a, b) in &tree.composites {
+                let m = &tree.members[a as usize..b as usize];
+                let best = m.iter().fold(NEG, |v, &k| v.max(row[usize::from(k)]));
+                row.push(best);
+            }
             std::mem::swap(&mut cur, &mut self.next);
             self.next.clear();
             let mut best = NEG;
@@ -314,8 +321,14 @@ impl<'a> Search<'a> {
                     row[usize::from(s[2])],
                 ];
                 let et = self.entry_token[i];
-                let (ns, nt, top) =
-                    hmm::step(&self.score[i], &self.token[i], tr, self.entry[i], sen, || et);
+                let (ns, nt, top) = hmm::step(
+                    &self.score[i],
+                    &self.token[i],
+                    tr,
+                    self.entry[i],
+                    sen,
+                    || et,
+                );
                 self.score[i] = ns;
                 self.token[i] = nt;
                 self.entry[i] = NEG;
@@ -338,7 +351,12 @@ impl<'a> Search<'a> {
             }
             self.offset += f64::from(best);
             candidates.clear();
-            let phone_floor = -self.o.phone_beam;
+            // at the last frame every live phone may end, so that some word does
+            let phone_floor = if t + 1 == frames.len() {
+                NEG
+            } else {
+                -self.o.phone_beam
+            };
             for &b in &cur {
                 let i = b as usize;
                 let mut alive = false;
@@ -451,7 +469,8 @@ impl<'a> Search<'a> {
                 // best first (ties by pronunciation, so that the order is the same every run)
                 self.ends[first..]
                     .sort_by(|a, b| b.score.total_cmp(&a.score).then(a.what.cmp(&b.what)));
-                self.ends.truncate(first + (kept - first).min(self.o.max_words.max(1)));
+                self.ends
+                    .truncate(first + (kept - first).min(self.o.max_words.max(1)));
                 self.groups.push((end, first as u32));
                 let s = (self.ends[first].score - self.offset) as f32;
                 self.enter_all(first as u32, s);
@@ -534,7 +553,11 @@ impl<'a> Search<'a> {
 
     /// The best path among the words that end at the last frame, `</s>` scored.
     fn finish(self, n_frames: usize) -> Result<Vec<RecognisedWord>, AlignError> {
-        let last = n_frames as u32;
+        // the words that end at the last frame (or, when none does, the last that end)
+        let last = self.ends.iter().map(|e| e.end).max().unwrap_or(0);
+        if last == 0 {
+            return Err(AlignError::NoPath);
+        }
         let eos = self.lm.end();
         let mut best = (f64::NEG_INFINITY, NONE);
         for (k, e) in self.ends.iter().enumerate() {
@@ -571,6 +594,9 @@ impl<'a> Search<'a> {
             k = e.prev;
         }
         path.reverse();
+        if let Some(w) = path.last_mut() {
+            w.end = n_frames;
+        }
         Ok(path)
     }
 }

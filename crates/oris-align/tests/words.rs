@@ -174,7 +174,11 @@ fn recordings() -> Vec<(String, PathBuf, Vec<String>)> {
         let dir = repo("../shared/data/speech");
         let text = dir.join(format!("{name}.txt"));
         if let Ok(t) = std::fs::read_to_string(&text) {
-            out.push((name.to_string(), dir.join(format!("{name}.wav")), normalise(&t)));
+            out.push((
+                name.to_string(),
+                dir.join(format!("{name}.wav")),
+                normalise(&t),
+            ));
         }
     }
     out
@@ -186,7 +190,12 @@ fn recordings() -> Vec<(String, PathBuf, Vec<String>)> {
 #[ignore]
 fn word_error_rates() {
     let Some(w) = words() else { return };
-    println!("tree: {} HMMs, {} pronunciations", w.tree.len(), w.tree.vocabulary().len());
+    println!(
+        "tree: {} HMMs, {} composite senones, {} pronunciations",
+        w.tree.len(),
+        w.tree.composites(),
+        w.tree.vocabulary().len()
+    );
     let mut options = WordOptions::default();
     let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f32>().ok());
     if let Some(v) = env("ORIS_WORDS_BEAM") {
@@ -198,6 +207,9 @@ fn word_error_rates() {
     }
     if let Some(v) = env("ORIS_WORDS_LW") {
         options.lm_weight = v;
+    }
+    if let Some(v) = env("ORIS_WORDS_WIP") {
+        options.word_insertion = v.ln();
     }
     if let Some(v) = env("ORIS_WORDS_MAXHMM") {
         options.max_hmms = v as usize;
@@ -234,4 +246,59 @@ fn word_error_rates() {
         100.0 * e as f64 / n as f64,
         a / s
     );
+}
+
+#[test]
+fn a_clean_studio_recording_is_recognised_in_order_over_all_its_frames() {
+    let Some(w) = words() else { return };
+    let options = WordOptions::default();
+    for (name, bound) in [("praatio-mary", 0.75), ("mfa-acoustic_corpus", 0.65)] {
+        let dir = repo("tests/data/alignment");
+        let reference = textgrid_words(&dir.join(format!("{name}.TextGrid")));
+        let r = run(w, &dir.join(format!("{name}.wav")), &reference, &options);
+        // measured: praatio-mary 2 errors of 4 ("mary roll barrel"; pocketsphinx 5: "mary
+        // roll the barrel"), mfa-acoustic_corpus 33 of 58 (pocketsphinx 5: 26)
+        assert!(r.wer() <= bound, "{name}: WER {:.2}: {:?}", r.wer(), r.hyp);
+        // the words and fillers follow each other and cover every frame
+        assert_eq!(r.result.first().unwrap().start, 0, "{name}");
+        assert_eq!(r.result.last().unwrap().end, r.frames, "{name}");
+        for pair in r.result.windows(2) {
+            assert_eq!(pair[0].end, pair[1].start, "{name}: {pair:?}");
+            assert!(pair[0].start < pair[0].end, "{name}: {pair:?}");
+        }
+        for x in &r.result {
+            assert!(x.score <= 0.0 && x.score.is_finite(), "{name}: {x:?}");
+        }
+    }
+}
+
+#[test]
+fn silence_noise_and_a_few_milliseconds_give_an_error_or_a_result_never_a_panic() {
+    let Some(w) = words() else { return };
+    let o = WordOptions::default();
+    let front = FrontEnd::new(&FeatParams::parse(&w.model.feat_params).unwrap()).unwrap();
+    // no frames, and two: errors
+    assert!(recognise_words(w.model, &[], &w.lm, &w.tree, &o).is_err());
+    let few = front.features(&[0.01f32; 400], 16000);
+    assert!(few.len() < 3, "{}", few.len());
+    assert!(recognise_words(w.model, &few, &w.lm, &w.tree, &o).is_err());
+    // two seconds of digital silence, and of white noise: a result covering them
+    let mut x = 12345u32;
+    let noise: Vec<f32> = (0..32000)
+        .map(|_| {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            (x as f32 / u32::MAX as f32 - 0.5) * 0.5
+        })
+        .collect();
+    for (what, samples) in [("silence", vec![0.0f32; 32000]), ("noise", noise)] {
+        let frames = front.features(&samples, 16000);
+        let r = recognise_words(w.model, &frames, &w.lm, &w.tree, &o)
+            .unwrap_or_else(|e| panic!("{what}: {e}"));
+        assert_eq!(r.last().unwrap().end, frames.len(), "{what}");
+        let words = spelled(w, &r);
+        println!("{what}: {words:?}");
+        assert!(words.len() <= 6, "{what}: {words:?}");
+    }
 }

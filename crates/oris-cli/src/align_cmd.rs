@@ -17,8 +17,8 @@ pub struct AlignArgs {
     /// The recording (WAV, FLAC, OGG, MP3).
     pub audio: PathBuf,
     /// The words said in it: the text itself, or a file of plain text or word labels
-    /// (TextGrid, Audacity, HTK; their times are not used). Without it, the phones are
-    /// recognised (a phone loop weighted by the model's phone trigrams), with no words.
+    /// (TextGrid, Audacity, HTK; their times are not used). Without it, the words are
+    /// recognised (see --recognise).
     #[arg(long, value_name = "TEXT_OR_FILE")]
     pub text: Option<String>,
     /// Where to write the alignment: .TextGrid (tiers words and phones), .json (oris's
@@ -36,6 +36,11 @@ pub struct AlignArgs {
     /// tier): print how far this alignment is from it.
     #[arg(long, value_name = "FILE")]
     pub reference: Option<PathBuf>,
+    /// Without --text, what to recognise: words (the default: the word trigram model
+    /// en-us.lm.bin beside the acoustic model, then the words aligned, each with a
+    /// confidence; phones when that model is missing) or phones (a phone loop, no words).
+    #[arg(long, value_name = "WHAT", default_value = "words", value_parser = ["words", "phones"])]
+    pub recognise: String,
     /// Print nothing but errors.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -100,9 +105,10 @@ pub fn run(a: AlignArgs) -> Result<()> {
     let options = RecordingOptions {
         model: a.model.clone(),
         language: a.language.clone(),
+        recognise: a.recognise.parse().map_err(input_error)?,
     };
     let audio_name = a.audio.display().to_string();
-    // without the words: the phones recognised
+    // without the words: the words (or phones) recognised
     let aligned = match &text {
         Some((text, _)) => align_words(
             Recording::File(&a.audio),

@@ -163,7 +163,7 @@ pub fn run_animate(a: AnimateArgs) -> Result<()> {
     let opts = transcript_options(&a.reading)?;
     let audio = a.reading.audio.clone();
     let Some(transcript) = a.transcript.clone() else {
-        // a recording alone: align it to its words first, or recognise its phones
+        // a recording alone: align it to its words first, or recognise its words
         let audio = audio.expect("clap requires --audio without --transcript");
         let text = text.map(|(t, p)| {
             (
@@ -174,6 +174,7 @@ pub fn run_animate(a: AnimateArgs) -> Result<()> {
         let options = oris::RecordingOptions {
             model: a.model.clone(),
             language: a.reading.language.clone(),
+            ..Default::default()
         };
         return run(a.common, "animation.mp4", || {
             let text = text.as_ref().map(|(t, n)| (t.as_str(), n.as_str()));

@@ -660,6 +660,8 @@ fn a_recording_without_its_words_has_its_phones_recognised() {
         &[
             "align",
             wav.to_str().unwrap(),
+            "--recognise",
+            "phones",
             "-o",
             out.to_str().unwrap(),
             "--reference",
@@ -684,6 +686,92 @@ fn a_recording_without_its_words_has_its_phones_recognised() {
     let (median, _, within20, _) = agreement(&o);
     assert!(median <= 15.0 && within20 >= 60.0, "{s}");
     assert!(tier(&out, "words").is_empty(), "no words without a text");
+}
+
+/// Words edit distance of `hyp` against `reference`.
+fn word_errors(reference: &[&str], hyp: &[&str]) -> usize {
+    let mut row: Vec<usize> = (0..=hyp.len()).collect();
+    for (i, r) in reference.iter().enumerate() {
+        let mut next = vec![i + 1; hyp.len() + 1];
+        for (j, h) in hyp.iter().enumerate() {
+            next[j + 1] = (row[j] + usize::from(r != h))
+                .min(row[j + 1] + 1)
+                .min(next[j] + 1);
+        }
+        row = next;
+    }
+    row[hyp.len()]
+}
+
+#[test]
+fn a_recording_without_its_words_has_its_words_recognised() {
+    if !have_model() {
+        return;
+    }
+    if !Path::new("/usr/share/pocketsphinx/model/en-us/en-us.lm.bin").exists() {
+        println!("SKIPPED: no en-us.lm.bin (pocketsphinx-en-us)");
+        return;
+    }
+    let wav = repo("tests/data/alignment/mfa-acoustic_corpus.wav");
+    let reference = repo("tests/data/alignment/mfa-acoustic_corpus.TextGrid");
+    let out = tmp("recognised-words.TextGrid");
+    let o = oris(
+        &[
+            "align",
+            wav.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--reference",
+            reference.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(err(&o).contains("words recognised with"), "{}", err(&o));
+    // the words in time order, over the whole recording
+    let words = tier(&out, "words");
+    let said: Vec<&str> = words
+        .iter()
+        .map(|w| w.2.as_str())
+        .filter(|w| !w.is_empty())
+        .collect();
+    assert!(said.len() >= 30, "{said:?}");
+    for pair in words.windows(2) {
+        assert!(pair[0].1 <= pair[1].0 + 1e-9, "{pair:?}");
+    }
+    assert!(
+        words[0].0 >= 0.0 && words.last().unwrap().1 <= 26.72 + 1e-9,
+        "{words:?}"
+    );
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.contains("xmax = 26.723"),
+        "the tiers cover the recording"
+    );
+    // measured: 34 errors of the 58 reference words (58.6%; pocketsphinx 5's three passes: 26)
+    let truth: Vec<String> = tier(&reference, "words")
+        .into_iter()
+        .map(|w| w.2.to_lowercase())
+        .filter(|w| !w.is_empty() && !w.starts_with('<'))
+        .collect();
+    let truth: Vec<&str> = truth.iter().map(String::as_str).collect();
+    let wer = word_errors(&truth, &said) as f64 / truth.len() as f64;
+    assert!(wer <= 0.65, "WER {wer:.3}: {said:?}");
+    // the phones of the words heard: 133 of the 203 reference phones matched (the phone
+    // loop: 93), median 10 ms
+    let s = String::from_utf8_lossy(&o.stdout);
+    let matched: usize = s
+        .split("matched ")
+        .nth(1)
+        .unwrap()
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(matched >= 120, "{s}");
+    let (median, _, within20, _) = agreement(&o);
+    assert!(median <= 15.0 && within20 >= 75.0, "{s}");
     // and straight to an animation
     let curves = tmp("recognised.csv");
     let o = oris(

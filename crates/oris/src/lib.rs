@@ -73,6 +73,7 @@ mod paths;
 mod performance;
 pub mod plot;
 pub mod reading;
+pub mod recognition;
 pub mod recording;
 pub mod sheet;
 pub mod sink;

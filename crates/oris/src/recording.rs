@@ -60,6 +60,8 @@ pub struct RecordingOptions {
     /// to the acoustic model; other languages are warped onto espeak-ng's speech of the text
     /// ([`crate::warp`]).
     pub language: Option<String>,
+    /// Without the words: what to recognise (words by default, phones on request).
+    pub recognise: crate::recognition::Recognise,
 }
 
 /// Aligns a recording to `words` in their language: English by the acoustic model
@@ -350,6 +352,27 @@ pub fn recognise_recording(
     options: &RecordingOptions,
 ) -> Result<AlignedSpeech> {
     let (dir, model, frames, duration) = prepare(recording, name, options)?;
+    let mut notes = Vec::new();
+    if options.recognise == crate::recognition::Recognise::Words {
+        match crate::recognition::recognise_words(&dir, &model, &frames, duration, name)? {
+            Ok(aligned) => return Ok(aligned),
+            Err(why) => notes.push(why),
+        }
+    }
+    let mut aligned = recognise_phones(&dir, &model, &frames, duration, name)?;
+    notes.append(&mut aligned.notes);
+    aligned.notes = notes;
+    Ok(aligned)
+}
+
+/// The phones of a recording's features (see [`recognise_recording`]).
+fn recognise_phones(
+    dir: &Path,
+    model: &AcousticModel,
+    frames: &[[f32; 39]],
+    duration: f64,
+    name: &str,
+) -> Result<AlignedSpeech> {
     let lm_path = [
         dir.parent().map(|p| p.join("en-us-phone.lm.bin")),
         Some(dir.join("en-us-phone.lm.bin")),
@@ -374,7 +397,7 @@ pub fn recognise_recording(
             None
         }
     };
-    let timed = oris_align::recognise::recognise(&model, &frames, lm.as_ref(), &Default::default())
+    let timed = oris_align::recognise::recognise(model, frames, lm.as_ref(), &Default::default())
         .map_err(|e| Error::input(format!("{name}: {e}")))?;
     let at = |f: usize| Alignment::boundary_seconds(f, frames.len(), duration);
     let phones = gap_free(
@@ -413,6 +436,19 @@ pub fn align_recording(
         )));
     }
     let (dir, model, frames, duration) = prepare(recording, name, options)?;
+    align_frames(&dir, &model, &frames, duration, words, name)
+}
+
+/// Aligns the features of a recording (`frames`, `duration` seconds) to `words` by `model`
+/// (from `dir`); `name` is for messages.
+pub(crate) fn align_frames(
+    dir: &Path,
+    model: &AcousticModel,
+    frames: &[[f32; 39]],
+    duration: f64,
+    words: &[String],
+    name: &str,
+) -> Result<AlignedSpeech> {
     let lexicon = Lexicon::cmudict();
     let mut pron = Pronouncer::new(lexicon);
     let mut variants: Vec<Vec<String>> = Vec::with_capacity(words.len());
@@ -443,7 +479,7 @@ pub fn align_recording(
             repeat: hold(w),
         });
     }
-    let a = align(&model, &frames, &models, &Options::default())
+    let a = align(model, frames, &models, &Options::default())
         .map_err(|e| Error::input(format!("{name}: {e}")))?;
     let mut notes = vec![format!(
         "{name}: {} words aligned over the acoustic model in {}",
