@@ -42,7 +42,7 @@ const START: u32 = u32::MAX;
 /// Search settings. The language weight, insertion and filler probabilities are
 /// pocketsphinx 5's defaults; the beams are narrower than its (`-beam` and `-pbeam` 1e-48,
 /// 110.5 nats; `-wbeam` 7e-29, 64.8 nats; no limit on words a frame), which gave the same
-/// words on the reference recordings at three times the time (docs/alignment.md).
+/// word error on the reference recordings at about four times the time (docs/alignment.md).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WordOptions {
     /// States more than this far (natural log) below the frame's best are dropped

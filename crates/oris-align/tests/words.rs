@@ -302,3 +302,39 @@ fn silence_noise_and_a_few_milliseconds_give_an_error_or_a_result_never_a_panic(
         assert!(words.len() <= 6, "{what}: {words:?}");
     }
 }
+
+#[test]
+fn a_truncated_or_corrupt_word_lm_is_an_error_never_a_panic() {
+    let Some(w) = words() else { return };
+    let bytes = std::fs::read(DEBIAN_WORD_LM).unwrap();
+    let file = Path::new("en-us.lm.bin");
+    let unigrams = 19 + 1 + 12 + 4 + 3 * 65536 * 4;
+    for cut in [0, 25, unigrams + 100, bytes.len() / 2, bytes.len() - 1] {
+        let e = NgramModel::parse(file, &bytes[..cut]).unwrap_err();
+        assert!(e.to_string().starts_with("en-us.lm.bin: "), "{e}");
+    }
+    // corrupted bytes in the unigrams, the bigram and trigram tries and the words: a model
+    // or an error, and a model's lookups never panic
+    let spots = (unigrams..unigrams + 12 * 72_548)
+        .step_by(97_001)
+        .chain((unigrams + 12 * 72_548..bytes.len()).step_by(2_400_017))
+        .chain([bytes.len() - 3]);
+    let mut b = bytes.clone();
+    for at in spots {
+        b[at] ^= 0x5a;
+        if let Ok(lm) = NgramModel::parse(file, &b) {
+            let n = lm.words().len() as u32;
+            for x in [0, 1, n / 2, n - 1, n, u32::MAX] {
+                let _ = lm.word_log_prob(&[x, n / 3], x);
+                let _ = lm.ngram(&[x, x, x, x]);
+            }
+        }
+        b[at] ^= 0x5a;
+    }
+    // the real model's lookups: a known trigram, and words past the end
+    let id = |s: &str| w.lm.word(s).unwrap();
+    let p = w.lm.word_log_prob(&[id("of"), id("the")], id("world"));
+    assert!(p.is_finite() && p < 0.0 && p > -20.0, "{p}");
+    assert_eq!(w.lm.word_log_prob(&[], u32::MAX), f32::NEG_INFINITY);
+    assert!(w.lm.ngram(&[u32::MAX, id("the")]).is_none());
+}

@@ -422,6 +422,28 @@ fn noise_music_and_clipping_give_an_alignment_with_confidences() {
     for (name, s) in [("noise", &noise), ("chord", &chord)] {
         let c = confidences(name, s, 16000);
         assert!(c.iter().all(|&c| c < 0.2), "{name}: {c:?}");
+        // without the text: no words to recognise in them is said (exit 2), or the words
+        // heard fit poorly
+        let w = tmp(&format!("{name}.wav"));
+        let out = tmp(&format!("{name}-recognised.json"));
+        let o = oris(
+            &["align", w.to_str().unwrap(), "-o", out.to_str().unwrap()],
+            &[],
+        );
+        if o.status.success() {
+            let v: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+            let c = confidence_tier(&v);
+            assert!(!c.is_empty() && c.iter().all(|&c| c < 0.2), "{name}: {c:?}");
+        } else {
+            assert_eq!(o.status.code(), Some(2), "{name}: {}", err(&o));
+            assert!(
+                err(&o).contains("no words recognised"),
+                "{name}: {}",
+                err(&o)
+            );
+            assert!(!out.exists(), "{name}: nothing written");
+        }
     }
     // the real recording clipped hard (x12) still aligns, and fits
     let (michael, rate) = samples_of(&repo("tests/data/alignment/mfa-michael.wav"));
