@@ -1,7 +1,9 @@
 //! Recognition of a recording whose words are unknown: which search runs, where its language
 //! model is, and the recognised words aligned like a text's.
 //!
-//! Contract: [`Recognise`] names the two searches (`words`, the default, or `phones`).
+//! Contract: [`Recognise`] names the two searches (`words`, the default, or `phones`);
+//! [`recognise_recording`] runs the one asked for on a recording (decoded, or a file
+//! streamed), words falling back to phones with a note when the word model is missing.
 //! [`recognise_words`] takes a recording's features and the acoustic model and, when the
 //! word trigram model `en-us.lm.bin` is beside the model's folder (as Debian's
 //! `pocketsphinx-en-us` installs it; [`find_word_lm`]), recognises words with
@@ -14,12 +16,17 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::recording::{align_frames, AlignedSpeech, MODEL_PACKAGE};
+use crate::recording::{
+    align_frames, gap_free, prepare, AlignedPhone, AlignedSpeech, Recording, RecordingOptions,
+    MODEL_PACKAGE,
+};
 use crate::{Error, Result};
+use oris_align::align::Alignment;
 use oris_align::lextree::{LexTree, Pronunciation};
 use oris_align::lm::NgramModel;
 use oris_align::model::AcousticModel;
 use oris_align::words::WordOptions;
+use oris_speech::phoneme::Alphabet;
 use oris_speech::pronounce::Lexicon;
 
 /// The file name of the word trigram model beside the acoustic model's folder.
@@ -87,6 +94,86 @@ pub fn vocabulary(model: &AcousticModel, lm: &NgramModel, lexicon: &Lexicon) -> 
         }
     }
     out
+}
+
+/// The phones of a recording whose words are unknown: a loop of the model's phones weighted
+/// by its phone trigram model (`en-us-phone.lm.bin` beside the model's folder, as Debian
+/// installs it; without it, unweighted). No words; phones in ARPAbet without stress,
+/// silence and noises as empty labels.
+pub fn recognise_recording(
+    recording: Recording,
+    name: &str,
+    options: &RecordingOptions,
+) -> Result<AlignedSpeech> {
+    let (dir, model, frames, duration) = prepare(recording, name, options)?;
+    let mut notes = Vec::new();
+    if options.recognise == Recognise::Words {
+        match recognise_words(&dir, &model, &frames, duration, name)? {
+            Ok(aligned) => return Ok(aligned),
+            Err(why) => notes.push(why),
+        }
+    }
+    let mut aligned = recognise_phones(&dir, &model, &frames, duration, name)?;
+    notes.append(&mut aligned.notes);
+    aligned.notes = notes;
+    Ok(aligned)
+}
+
+/// The phones of a recording's features (see [`recognise_recording`]).
+fn recognise_phones(
+    dir: &Path,
+    model: &AcousticModel,
+    frames: &[[f32; 39]],
+    duration: f64,
+    name: &str,
+) -> Result<AlignedSpeech> {
+    let lm_path = [
+        dir.parent().map(|p| p.join("en-us-phone.lm.bin")),
+        Some(dir.join("en-us-phone.lm.bin")),
+    ]
+    .into_iter()
+    .flatten()
+    .find(|p| p.is_file());
+    let mut notes = vec![format!(
+        "{name}: phones recognised over the acoustic model in {} (no words)",
+        dir.display()
+    )];
+    let lm = match &lm_path {
+        Some(p) => {
+            notes.push(format!("phone trigrams from {}", p.display()));
+            Some(
+                oris_align::lm::PhoneLm::load(p, &model.mdef)
+                    .map_err(|e| Error::input(e.to_string()))?,
+            )
+        }
+        None => {
+            notes.push("no phone language model beside the acoustic model: every phone equally likely after every other".to_string());
+            None
+        }
+    };
+    let timed = oris_align::recognise::recognise(model, frames, lm.as_ref(), &Default::default())
+        .map_err(|e| Error::input(format!("{name}: {e}")))?;
+    let at = |f: usize| Alignment::boundary_seconds(f, frames.len(), duration);
+    let phones = gap_free(
+        timed.iter().map(|p| AlignedPhone {
+            start: at(p.start),
+            end: at(p.end),
+            // silence and noises as empty labels
+            label: if model.mdef.is_filler(p.phone) {
+                String::new()
+            } else {
+                model.mdef.ci_phones()[p.phone as usize].clone()
+            },
+        }),
+        duration,
+    );
+    Ok(AlignedSpeech {
+        words: Vec::new(),
+        phones,
+        duration,
+        notes,
+        alphabet: Alphabet::Arpabet,
+    })
 }
 
 /// The words of a recording's features recognised and aligned (see the module contract);

@@ -324,7 +324,7 @@ fn features_of(
 
 /// The model, found and loaded, the recording's features and its length (a silent recording
 /// is an error: there is nothing to align or recognise).
-fn prepare(
+pub(crate) fn prepare(
     recording: Recording,
     name: &str,
     options: &RecordingOptions,
@@ -342,85 +342,7 @@ fn prepare(
     Ok((dir, model, frames, duration))
 }
 
-/// The phones of a recording whose words are unknown: a loop of the model's phones weighted
-/// by its phone trigram model (`en-us-phone.lm.bin` beside the model's folder, as Debian
-/// installs it; without it, unweighted). No words; phones in ARPAbet without stress,
-/// silence and noises as empty labels.
-pub fn recognise_recording(
-    recording: Recording,
-    name: &str,
-    options: &RecordingOptions,
-) -> Result<AlignedSpeech> {
-    let (dir, model, frames, duration) = prepare(recording, name, options)?;
-    let mut notes = Vec::new();
-    if options.recognise == crate::recognition::Recognise::Words {
-        match crate::recognition::recognise_words(&dir, &model, &frames, duration, name)? {
-            Ok(aligned) => return Ok(aligned),
-            Err(why) => notes.push(why),
-        }
-    }
-    let mut aligned = recognise_phones(&dir, &model, &frames, duration, name)?;
-    notes.append(&mut aligned.notes);
-    aligned.notes = notes;
-    Ok(aligned)
-}
-
-/// The phones of a recording's features (see [`recognise_recording`]).
-fn recognise_phones(
-    dir: &Path,
-    model: &AcousticModel,
-    frames: &[[f32; 39]],
-    duration: f64,
-    name: &str,
-) -> Result<AlignedSpeech> {
-    let lm_path = [
-        dir.parent().map(|p| p.join("en-us-phone.lm.bin")),
-        Some(dir.join("en-us-phone.lm.bin")),
-    ]
-    .into_iter()
-    .flatten()
-    .find(|p| p.is_file());
-    let mut notes = vec![format!(
-        "{name}: phones recognised over the acoustic model in {} (no words)",
-        dir.display()
-    )];
-    let lm = match &lm_path {
-        Some(p) => {
-            notes.push(format!("phone trigrams from {}", p.display()));
-            Some(
-                oris_align::lm::PhoneLm::load(p, &model.mdef)
-                    .map_err(|e| Error::input(e.to_string()))?,
-            )
-        }
-        None => {
-            notes.push("no phone language model beside the acoustic model: every phone equally likely after every other".to_string());
-            None
-        }
-    };
-    let timed = oris_align::recognise::recognise(model, frames, lm.as_ref(), &Default::default())
-        .map_err(|e| Error::input(format!("{name}: {e}")))?;
-    let at = |f: usize| Alignment::boundary_seconds(f, frames.len(), duration);
-    let phones = gap_free(
-        timed.iter().map(|p| AlignedPhone {
-            start: at(p.start),
-            end: at(p.end),
-            // silence and noises as empty labels
-            label: if model.mdef.is_filler(p.phone) {
-                String::new()
-            } else {
-                model.mdef.ci_phones()[p.phone as usize].clone()
-            },
-        }),
-        duration,
-    );
-    Ok(AlignedSpeech {
-        words: Vec::new(),
-        phones,
-        duration,
-        notes,
-        alphabet: Alphabet::Arpabet,
-    })
-}
+pub use crate::recognition::recognise_recording;
 
 /// Aligns `audio` to `words` (as [`words_of_text`] gives them) by the acoustic model; `name`
 /// is for messages.
@@ -530,7 +452,10 @@ fn hold(word: &str) -> usize {
 
 /// Consecutive phones of an aligner, consecutive silences (empty labels) joined into one,
 /// the last ending at the audio's end.
-fn gap_free(phones: impl Iterator<Item = AlignedPhone>, duration: f64) -> Vec<AlignedPhone> {
+pub(crate) fn gap_free(
+    phones: impl Iterator<Item = AlignedPhone>,
+    duration: f64,
+) -> Vec<AlignedPhone> {
     let mut out: Vec<AlignedPhone> = Vec::new();
     for p in phones {
         match out.last_mut() {

@@ -22,7 +22,10 @@
 //! senones are scored, in chunks of frames. Same input, same output.
 
 use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
+use std::hash::BuildHasherDefault;
+
+mod ends;
+use ends::{hist_slice, PairHasher, WordEnd};
 
 use crate::align::AlignError;
 use crate::hmm::{self, NEG, NONE};
@@ -98,24 +101,6 @@ pub struct RecognisedWord {
     pub score: f32,
 }
 
-/// A word end kept for the backtrace and for the histories of the words after it.
-#[derive(Clone, Copy, Debug)]
-struct WordEnd {
-    /// A pronunciation, `FILLER | ci`, or [`START`].
-    what: u32,
-    start: u32,
-    end: u32,
-    /// The word end before it, or [`NONE`].
-    prev: u32,
-    /// The language model's history after it: the two last words, older first ([`NONE`]
-    /// for none).
-    hist: [u32; 2],
-    /// The path's score at its end (absolute).
-    score: f64,
-    /// Its acoustic part.
-    acoustic: f32,
-}
-
 /// The best word sequence of `frames` (see the module contract).
 pub fn recognise_words(
     model: &AcousticModel,
@@ -150,6 +135,9 @@ pub fn recognise_words(
     result
 }
 
+/// Per (end frame, word): (score, word end, history), see [`Search::best_history`].
+type BestHistory = HashMap<(u32, u32), (f64, u32, [u32; 2]), BuildHasherDefault<PairHasher>>;
+
 /// One search's state.
 struct Search<'a> {
     model: &'a AcousticModel,
@@ -172,25 +160,7 @@ struct Search<'a> {
     /// Per (end frame of a group, word): the best word end of the group to follow with the
     /// word, its score with the word's language-model score and the history after it. A
     /// word ends in many frames after the same start, and this is the same each time.
-    best_history: HashMap<(u32, u32), (f64, u32, [u32; 2]), BuildHasherDefault<PairHasher>>,
-}
-
-/// A hasher for pairs of ids (std's SipHash costs more than the lookup it saves).
-#[derive(Default)]
-struct PairHasher(u64);
-
-impl Hasher for PairHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.0 = (self.0.rotate_left(8) ^ u64::from(b)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-        }
-    }
-    fn write_u32(&mut self, v: u32) {
-        self.0 = (self.0.rotate_left(32) ^ u64::from(v)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-    }
+    best_history: BestHistory,
 }
 
 impl<'a> Search<'a> {
@@ -263,18 +233,6 @@ impl<'a> Search<'a> {
         for &(f, ci) in &tree.fillers {
             self.enter(f, s + self.filler_penalty(ci), k);
         }
-    }
-
-    /// The word ends that ended in the same frame as `k`.
-    fn group(&self, k: u32) -> std::ops::Range<usize> {
-        let end = self.ends[k as usize].end;
-        let g = self.groups.partition_point(|&(e, _)| e < end);
-        let first = self.groups[g].1 as usize;
-        let last = self
-            .groups
-            .get(g + 1)
-            .map_or(self.ends.len(), |&(_, f)| f as usize);
-        first..last
     }
 
     /// The weighted language-model score of `word` after the history `hist`.
@@ -480,132 +438,5 @@ impl<'a> Search<'a> {
             }
         }
         self.finish(frames.len())
-    }
-
-    /// Drops the word ends no live state or pending entry reaches (keeping the whole group
-    /// of each one reached, for the histories of the words it starts) and renumbers.
-    fn sweep(&mut self) {
-        let mut keep = vec![false; self.ends.len()];
-        keep[0] = true;
-        let mut roots: Vec<u32> = Vec::new();
-        for &b in &self.next {
-            let i = b as usize;
-            for j in 0..3 {
-                if self.score[i][j] > NEG && self.token[i][j] != NONE {
-                    roots.push(self.token[i][j]);
-                }
-            }
-            if self.entry_token[i] != NONE {
-                roots.push(self.entry_token[i]);
-            }
-        }
-        roots.sort_unstable();
-        roots.dedup();
-        for &r in &roots {
-            for k in self.group(r) {
-                let mut k = k as u32;
-                while k != NONE && !keep[k as usize] {
-                    keep[k as usize] = true;
-                    k = self.ends[k as usize].prev;
-                }
-            }
-        }
-        let mut map = vec![NONE; self.ends.len()];
-        let mut kept = 0usize;
-        for i in 0..self.ends.len() {
-            if keep[i] {
-                map[i] = kept as u32;
-                let mut e = self.ends[i];
-                if e.prev != NONE {
-                    e.prev = map[e.prev as usize];
-                }
-                self.ends[kept] = e;
-                kept += 1;
-            }
-        }
-        self.ends.truncate(kept);
-        self.groups.clear();
-        for (i, e) in self.ends.iter().enumerate() {
-            if self.groups.last().is_none_or(|&(end, _)| end != e.end) {
-                self.groups.push((e.end, i as u32));
-            }
-        }
-        for &b in &self.next {
-            let i = b as usize;
-            for j in 0..3 {
-                let t = self.token[i][j];
-                self.token[i][j] = if self.score[i][j] == NEG || t == NONE {
-                    NONE
-                } else {
-                    map[t as usize]
-                };
-            }
-            let t = self.entry_token[i];
-            if t != NONE {
-                self.entry_token[i] = map[t as usize];
-            }
-        }
-        for slot in self.last_end.iter_mut() {
-            *slot = (u32::MAX, NONE);
-        }
-        self.best_history.clear();
-    }
-
-    /// The best path among the words that end at the last frame, `</s>` scored.
-    fn finish(self, n_frames: usize) -> Result<Vec<RecognisedWord>, AlignError> {
-        // the words that end at the last frame (or, when none does, the last that end)
-        let last = self.ends.iter().map(|e| e.end).max().unwrap_or(0);
-        if last == 0 {
-            return Err(AlignError::NoPath);
-        }
-        let eos = self.lm.end();
-        let mut best = (f64::NEG_INFINITY, NONE);
-        for (k, e) in self.ends.iter().enumerate() {
-            if e.end != last || e.what == START {
-                continue;
-            }
-            let v = e.score
-                + eos.map_or(0.0, |w| {
-                    let (h, n) = hist_slice(e.hist);
-                    f64::from(self.o.lm_weight * self.lm.word_log_prob(&h[..n], w))
-                });
-            if v > best.0 {
-                best = (v, k as u32);
-            }
-        }
-        if best.1 == NONE {
-            return Err(AlignError::NoPath);
-        }
-        let mut path = Vec::new();
-        let mut k = best.1;
-        while k != NONE {
-            let e = self.ends[k as usize];
-            if e.what != START {
-                let len = (e.end - e.start).max(1) as f32;
-                let filler = e.what & FILLER != 0;
-                path.push(RecognisedWord {
-                    pronunciation: (!filler).then_some(e.what),
-                    filler: filler.then_some((e.what & !FILLER) as u16),
-                    start: e.start as usize,
-                    end: e.end as usize,
-                    score: e.acoustic / len,
-                });
-            }
-            k = e.prev;
-        }
-        path.reverse();
-        if let Some(w) = path.last_mut() {
-            w.end = n_frames;
-        }
-        Ok(path)
-    }
-}
-
-/// The words of a history, older first, and how many there are.
-fn hist_slice(hist: [u32; 2]) -> ([u32; 2], usize) {
-    match hist {
-        [NONE, NONE] => ([0, 0], 0),
-        [NONE, b] | [b, NONE] => ([b, 0], 1),
-        [a, b] => ([a, b], 2),
     }
 }
