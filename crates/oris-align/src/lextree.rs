@@ -7,15 +7,14 @@
 //! separate entries) and the language weight, and builds the tree once. Every phone inside a
 //! word is the triphone of its neighbours within the word, as the model's mdef has it
 //! (`unit`, with sphinx's fallbacks). A word's first phone has its left neighbour in another
-//! word, unknown to a single tree: each of its states is a *composite senone*, the best
-//! (max) of the senones its triphones have over every left context (its right context, the
-//! word's second phone, is known), as Sphinx 3's lexical tree does; so the 42 roots become
-//! one per first two phones. A word's last phone, and a one-phone word's only one, is the
-//! context-independent phone (pocketsphinx's first pass fans a last phone out per right
-//! context; composites over every right context were tried and made the recordings' word
-//! error worse, 75.2% and 73.1% against 70.1% pooled: the max fits any neighbour and so
-//! favours short words). Composites are numbered after the model's senones
-//! ([`LexTree::composites`]); a search computes their scores per frame from the senones'.
+//! word, unknown to a single tree: the tree has one first phone per first two phones (its
+//! right context), and a table of its triphone's senones for every left context
+//! ([`LexTree::lc_table`]), from which the search takes each state's senone by the last phone
+//! of the word its path came from (pocketsphinx's multiplexed root HMMs). A word's last
+//! phone, and a one-phone word, are the context-independent phone (pocketsphinx's first pass
+//! fans a last phone out per right context; oris does not yet). Tried before and dropped:
+//! *composite senones* (the best of a state's senones over every left or right context, as
+//! Sphinx 3's tree has them), 70.1% word error pooled against 67.9% (docs/alignment.md).
 //! Nodes are shared where the path from the root and the HMM (senones and transition
 //! matrix) are the same. A one-phone word ends at its root. A node's lookahead is the language weight times the best unigram log-probability
 //! of the words ending at or below it, so a path is charged what the best word it can
@@ -63,42 +62,11 @@ pub struct LexTree {
     /// The fillers: node id and CI phone.
     pub(crate) fillers: Vec<(u32, u16)>,
     pub(crate) vocabulary: Vec<Pronunciation>,
-    /// The model's senones: composite `k` is senone number `n_senones + k`.
-    pub(crate) n_senones: usize,
-    /// Per composite: its member senones, a range of [`LexTree::members`].
-    pub(crate) composites: Vec<(u32, u32)>,
-    pub(crate) members: Vec<u16>,
-}
-
-/// The composite senones of a tree being built, each set of member senones once.
-#[derive(Default)]
-struct Composites {
-    index: HashMap<Vec<u16>, u16>,
-    ranges: Vec<(u32, u32)>,
-    members: Vec<u16>,
-}
-
-impl Composites {
-    /// The senone id of the composite of `set` (a plain senone when the set has one member).
-    fn of(&mut self, mut set: Vec<u16>, n_senones: usize) -> u16 {
-        set.sort_unstable();
-        set.dedup();
-        if set.len() == 1 {
-            return set[0];
-        }
-        if let Some(&id) = self.index.get(&set) {
-            return id;
-        }
-        // (senone ids are 16 bits: a model too big for more composites gets its member)
-        let Ok(id) = u16::try_from(n_senones + self.ranges.len()) else {
-            return set[0];
-        };
-        let a = self.members.len() as u32;
-        self.members.extend_from_slice(&set);
-        self.ranges.push((a, self.members.len() as u32));
-        self.index.insert(set, id);
-        id
-    }
+    /// Per node: for a word's first phone, where its rows of [`LexTree::lc_table`] start
+    /// (one per CI phone as the left context); `u32::MAX` for the others.
+    pub(crate) left_contexts: Vec<u32>,
+    /// The senones of a first phone's triphone after each left context.
+    pub(crate) lc_table: Vec<[u16; 3]>,
 }
 
 impl LexTree {
@@ -124,69 +92,53 @@ impl LexTree {
             let s = mdef.senones(unit);
             (s, mdef.transition(unit) as u16)
         };
-        let n_senones = mdef.n_senones();
-        // the contexts another word can give: every phone that is not a filler, and silence
-        let contexts: Vec<u16> = (0..n_ci as u16)
-            .filter(|&c| !mdef.is_filler(c) || Some(c) == mdef.silence())
-            .collect();
-        let mut composites = Composites::default();
-        let mut edge_cache: HashMap<(u16, u16, u16, u8), [u16; 3]> = HashMap::new();
-        // the composite states of `base` with left context `left` (or every one, for
-        // u16::MAX) and right `right` (likewise) at `pos`
-        let mut edge = |base: u16, left: u16, right: u16, pos: WordPosition| -> [u16; 3] {
-            *edge_cache
-                .entry((base, left, right, pos as u8))
-                .or_insert_with(|| {
-                    let lefts: &[u16] = if left == u16::MAX { &contexts } else { &[left] };
-                    let rights: &[u16] = if right == u16::MAX {
-                        &contexts
-                    } else {
-                        &[right]
-                    };
-                    let mut sets: [Vec<u16>; 3] = Default::default();
-                    for &l in lefts {
-                        for &r in rights {
-                            let s = mdef.senones(mdef.unit(base, l, r, pos));
-                            for j in 0..3 {
-                                sets[j].push(s[j]);
-                            }
-                        }
-                    }
-                    let [a, b, c] = sets;
-                    [
-                        composites.of(a, n_senones),
-                        composites.of(b, n_senones),
-                        composites.of(c, n_senones),
-                    ]
-                })
-        };
         let mut nodes: Vec<Node> = Vec::new();
         let mut parent_of: Vec<u32> = Vec::new();
         let mut key: HashMap<(u32, [u16; 3], u16), u32> = HashMap::new();
         let mut ends_of: Vec<Vec<u32>> = Vec::new();
         let mut roots = Vec::new();
+        let mut left_contexts: Vec<u32> = Vec::new();
+        let mut lc_table: Vec<[u16; 3]> = Vec::new();
         for (k, p) in vocabulary.iter().enumerate() {
             let ph = &p.phones;
             let mut parent = u32::MAX;
             for i in 0..ph.len() {
                 let n = ph.len();
-                let (senones, transition) = if i == 0 && n > 1 {
-                    let t = hmm_of(mdef.ci_unit(ph[0])).1;
-                    (edge(ph[0], u16::MAX, ph[1], WordPosition::Begin), t)
-                } else if i + 1 == n {
-                    // a last phone, or a word's only one (composites over every right
-                    // context made the recordings' word error worse: docs/alignment.md)
+                let (senones, transition) = if i == 0 || i + 1 == n {
+                    // a first phone's senones are looked up per left context
+                    // (`lc_table`); a last phone, or a word's only one, is the CI phone
                     hmm_of(mdef.ci_unit(ph[i]))
                 } else {
                     hmm_of(mdef.unit(ph[i], ph[i - 1], ph[i + 1], WordPosition::Internal))
                 };
-                let id = *key.entry((parent, senones, transition)).or_insert_with(|| {
+                // a first phone: one node per first two phones, its left contexts' senones
+                // in a table of its own
+                let first = i == 0 && n > 1;
+                let k = if first {
+                    (u32::MAX - 1, [ph[0], ph[1], u16::MAX], u16::MAX)
+                } else {
+                    (parent, senones, transition)
+                };
+                let id = *key.entry(k).or_insert_with(|| {
                     nodes.push(Node {
                         senones,
                         transition,
                         children: (0, 0),
                         ends: (0, 0),
                     });
+                    if first {
+                        left_contexts.push(lc_table.len() as u32);
+                        for lc in 0..n_ci as u16 {
+                            lc_table.push(mdef.senones(mdef.unit(
+                                ph[0],
+                                lc,
+                                ph[1],
+                                WordPosition::Begin,
+                            )));
+                        }
+                    } else {
+                        left_contexts.push(u32::MAX);
+                    }
                     parent_of.push(parent);
                     ends_of.push(Vec::new());
                     if parent == u32::MAX {
@@ -215,6 +167,7 @@ impl LexTree {
                 ends: (0, 0),
             });
             parent_of.push(u32::MAX);
+            left_contexts.push(u32::MAX);
             ends_of.push(Vec::new());
             fillers.push(((nodes.len() - 1) as u32, ci));
         }
@@ -253,9 +206,6 @@ impl LexTree {
         for &(n, _) in &fillers {
             lookahead[n as usize] = 0.0;
         }
-        let Composites {
-            ranges, members, ..
-        } = composites;
         LexTree {
             nodes,
             children,
@@ -264,9 +214,8 @@ impl LexTree {
             roots,
             fillers,
             vocabulary,
-            n_senones,
-            composites: ranges,
-            members,
+            left_contexts,
+            lc_table,
         }
     }
 
@@ -278,11 +227,6 @@ impl LexTree {
     /// True when the tree has no HMMs.
     pub fn is_empty(&self) -> bool {
         self.nodes.is_empty()
-    }
-
-    /// The number of composite senones (numbered after the model's senones).
-    pub fn composites(&self) -> usize {
-        self.composites.len()
     }
 
     /// The pronunciations in the tree, in the order the search's results name them.

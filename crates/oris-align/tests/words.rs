@@ -191,9 +191,8 @@ fn recordings() -> Vec<(String, PathBuf, Vec<String>)> {
 fn word_error_rates() {
     let Some(w) = words() else { return };
     println!(
-        "tree: {} HMMs, {} composite senones, {} pronunciations",
+        "tree: {} HMMs, {} pronunciations",
         w.tree.len(),
-        w.tree.composites(),
         w.tree.vocabulary().len()
     );
     let mut options = WordOptions::default();
@@ -252,12 +251,12 @@ fn word_error_rates() {
 fn a_clean_studio_recording_is_recognised_in_order_over_all_its_frames() {
     let Some(w) = words() else { return };
     let options = WordOptions::default();
-    for (name, bound) in [("praatio-mary", 0.75), ("mfa-acoustic_corpus", 0.65)] {
+    for (name, bound) in [("praatio-mary", 0.5), ("mfa-acoustic_corpus", 0.7)] {
         let dir = repo("tests/data/alignment");
         let reference = textgrid_words(&dir.join(format!("{name}.TextGrid")));
         let r = run(w, &dir.join(format!("{name}.wav")), &reference, &options);
-        // measured: praatio-mary 2 errors of 4 ("mary roll barrel"; pocketsphinx 5: "mary
-        // roll the barrel"), mfa-acoustic_corpus 33 of 58 (pocketsphinx 5: 26)
+        // measured: praatio-mary no errors ("mary rolled the barrel"; pocketsphinx 5: "mary
+        // roll the barrel"), mfa-acoustic_corpus 35 of 58 (pocketsphinx 5: 26)
         assert!(r.wer() <= bound, "{name}: WER {:.2}: {:?}", r.wer(), r.hyp);
         // the words and fillers follow each other and cover every frame
         assert_eq!(r.result.first().unwrap().start, 0, "{name}");

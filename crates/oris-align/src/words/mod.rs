@@ -8,8 +8,10 @@
 //! with its first and end frame (exclusive) and its acoustic score (the mean per-frame
 //! log-likelihood relative to each frame's best senone of the whole model). The search:
 //! each frame the tree is entered once, from the best word that ended the frame before
-//! (and the fillers, silence at `silence_log_prob` and noises at `filler_log_prob`); inside
-//! the tree a path carries its node's unigram lookahead; when a word ends, its lookahead is
+//! (and the fillers, silence at `silence_log_prob` and noises at `filler_log_prob`); a word's
+//! first phone scores each state with the senone of its triphone after the last phone of
+//! the word that state's path came from (pocketsphinx's multiplexed roots); inside the tree
+//! a path carries its node's unigram lookahead; when a word ends, its lookahead is
 //! taken off and its language-model score put on exactly, `lm_weight` times the natural-log
 //! trigram probability plus `word_insertion`, with the history chosen anew among all the
 //! words that ended where it began (pocketsphinx's `last_phone_transition`), so the history
@@ -224,6 +226,19 @@ impl<'a> Search<'a> {
         }
     }
 
+    /// The last phone of word end `k` (silence for a filler and the start).
+    fn last_phone(&self, k: u32) -> u16 {
+        let sil = self.silence.unwrap_or(0);
+        match self.ends.get(k as usize).map(|e| e.what) {
+            Some(w) if w != START && w & FILLER == 0 => self.tree.vocabulary[w as usize]
+                .phones
+                .last()
+                .copied()
+                .unwrap_or(sil),
+            _ => sil,
+        }
+    }
+
     /// Enters the tree's roots and the fillers from word end `k` (relative score `s`).
     fn enter_all(&mut self, k: u32, s: f32) {
         let tree = self.tree;
@@ -254,16 +269,8 @@ impl<'a> Search<'a> {
         let mut cur: Vec<u32> = Vec::new();
         let mut tops: Vec<f32> = Vec::new();
         let mut candidates: Vec<(u32, f32, u32)> = Vec::new();
-        let mut row: Vec<f32> = Vec::with_capacity(tree.n_senones + tree.composites.len());
         for t in 0..frames.len() {
-            // the frame's senone scores, then the composites' (the best of their members)
-            row.clear();
-            row.extend_from_slice(scores.frame(t));
-            for &(a, b) in &tree.composites {
-                let m = &tree.members[a as usize..b as usize];
-                let best = m.iter().fold(NEG, |v, &k| v.max(row[usize::from(k)]));
-                row.push(best);
-            }
+            let row = scores.frame(t);
             std::mem::swap(&mut cur, &mut self.next);
             self.next.clear();
             let mut best = NEG;
@@ -279,14 +286,34 @@ impl<'a> Search<'a> {
                     row[usize::from(s[2])],
                 ];
                 let et = self.entry_token[i];
-                let (ns, nt, top) = hmm::step(
-                    &self.score[i],
-                    &self.token[i],
-                    tr,
-                    self.entry[i],
-                    sen,
-                    || et,
-                );
+                let lcs = tree.left_contexts[i];
+                let (ns, nt, top) = if lcs != NONE {
+                    // a first phone: each state's senone by the left context its path had
+                    let (mut ns, mut nt) = hmm::advance(&self.score[i], &self.token[i], tr);
+                    if self.entry[i] > ns[0] {
+                        ns[0] = self.entry[i];
+                        nt[0] = et;
+                    }
+                    let mut top = NEG;
+                    for j in 0..3 {
+                        if ns[j] > NEG {
+                            let lc = self.last_phone(nt[j]);
+                            let sen = tree.lc_table[lcs as usize + usize::from(lc)][j];
+                            ns[j] += row[usize::from(sen)];
+                            top = top.max(ns[j]);
+                        }
+                    }
+                    (ns, nt, top)
+                } else {
+                    hmm::step(
+                        &self.score[i],
+                        &self.token[i],
+                        tr,
+                        self.entry[i],
+                        sen,
+                        || et,
+                    )
+                };
                 self.score[i] = ns;
                 self.token[i] = nt;
                 self.entry[i] = NEG;
