@@ -917,3 +917,50 @@ fn a_word_the_lexicon_lacks_needs_espeak_ng_and_says_so() {
     );
     assert!(!out.exists());
 }
+
+#[test]
+fn without_the_word_model_phones_are_recognised_and_the_package_named() {
+    if !have_model() {
+        return;
+    }
+    // the acoustic model alone, with no en-us.lm.bin beside it
+    let dir = tmp("model-without-lm").join("en-us");
+    std::fs::create_dir_all(&dir).unwrap();
+    for f in [
+        "mdef",
+        "means",
+        "variances",
+        "sendump",
+        "transition_matrices",
+        "feat.params",
+        "noisedict",
+    ] {
+        let to = dir.join(f);
+        if !to.exists() {
+            std::os::unix::fs::symlink(Path::new(oris::recording::DEBIAN_MODEL).join(f), &to)
+                .unwrap();
+        }
+    }
+    let out = tmp("without-lm.TextGrid");
+    let o = oris(
+        &[
+            "align",
+            repo("tests/data/alignment/mfa-michael.wav")
+                .to_str()
+                .unwrap(),
+            "--model",
+            dir.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let said = err(&o);
+    assert!(
+        said.contains("no word language model") && said.contains("pocketsphinx-en-us"),
+        "{said}"
+    );
+    assert!(tier(&out, "words").is_empty(), "phones only");
+    assert!(!tier(&out, "phones").is_empty());
+}
