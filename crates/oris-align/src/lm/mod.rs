@@ -81,7 +81,7 @@ pub struct NgramModel {
     /// Per order 2..=N: the quantiser's probabilities and (middle orders) backoffs, natural log.
     tables: Vec<(Vec<f32>, Vec<f32>)>,
     /// Per order 2..=N: the records of the order below whose children are not in word
-    /// order (sphinx's writer leaves a few: 3 contexts of en-us.lm.bin's trigrams), in order;
+    /// order (sphinx's writer leaves a few: 2 contexts of en-us.lm.bin's trigrams), in order;
     /// their children are searched one by one.
     unsorted: Vec<Vec<u32>>,
 }
