@@ -436,6 +436,28 @@ fn noise_music_and_clipping_give_an_alignment_with_confidences() {
     for (name, s) in [("noise", &noise), ("chord", &chord)] {
         let c = confidences(name, s, 16000);
         assert!(c.iter().all(|&c| c < 0.2), "{name}: {c:?}");
+        // without the text: no words to recognise in them is said (exit 2), or the words
+        // heard fit poorly
+        let w = tmp(&format!("{name}.wav"));
+        let out = tmp(&format!("{name}-recognised.json"));
+        let o = oris(
+            &["align", w.to_str().unwrap(), "-o", out.to_str().unwrap()],
+            &[],
+        );
+        if o.status.success() {
+            let v: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+            let c = confidence_tier(&v);
+            assert!(!c.is_empty() && c.iter().all(|&c| c < 0.2), "{name}: {c:?}");
+        } else {
+            assert_eq!(o.status.code(), Some(2), "{name}: {}", err(&o));
+            assert!(
+                err(&o).contains("no words recognised"),
+                "{name}: {}",
+                err(&o)
+            );
+            assert!(!out.exists(), "{name}: nothing written");
+        }
     }
     // the real recording clipped hard (x12) still aligns, and fits
     let (michael, rate) = samples_of(&repo("tests/data/alignment/mfa-michael.wav"));
@@ -674,6 +696,8 @@ fn a_recording_without_its_words_has_its_phones_recognised() {
         &[
             "align",
             wav.to_str().unwrap(),
+            "--recognise",
+            "phones",
             "-o",
             out.to_str().unwrap(),
             "--reference",
@@ -698,6 +722,92 @@ fn a_recording_without_its_words_has_its_phones_recognised() {
     let (median, _, within20, _) = agreement(&o);
     assert!(median <= 15.0 && within20 >= 60.0, "{s}");
     assert!(tier(&out, "words").is_empty(), "no words without a text");
+}
+
+/// Words edit distance of `hyp` against `reference`.
+fn word_errors(reference: &[&str], hyp: &[&str]) -> usize {
+    let mut row: Vec<usize> = (0..=hyp.len()).collect();
+    for (i, r) in reference.iter().enumerate() {
+        let mut next = vec![i + 1; hyp.len() + 1];
+        for (j, h) in hyp.iter().enumerate() {
+            next[j + 1] = (row[j] + usize::from(r != h))
+                .min(row[j + 1] + 1)
+                .min(next[j] + 1);
+        }
+        row = next;
+    }
+    row[hyp.len()]
+}
+
+#[test]
+fn a_recording_without_its_words_has_its_words_recognised() {
+    if !have_model() {
+        return;
+    }
+    if !Path::new("/usr/share/pocketsphinx/model/en-us/en-us.lm.bin").exists() {
+        println!("SKIPPED: no en-us.lm.bin (pocketsphinx-en-us)");
+        return;
+    }
+    let wav = repo("tests/data/alignment/mfa-acoustic_corpus.wav");
+    let reference = repo("tests/data/alignment/mfa-acoustic_corpus.TextGrid");
+    let out = tmp("recognised-words.TextGrid");
+    let o = oris(
+        &[
+            "align",
+            wav.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--reference",
+            reference.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(err(&o).contains("words recognised with"), "{}", err(&o));
+    // the words in time order, over the whole recording
+    let words = tier(&out, "words");
+    let said: Vec<&str> = words
+        .iter()
+        .map(|w| w.2.as_str())
+        .filter(|w| !w.is_empty())
+        .collect();
+    assert!(said.len() >= 30, "{said:?}");
+    for pair in words.windows(2) {
+        assert!(pair[0].1 <= pair[1].0 + 1e-9, "{pair:?}");
+    }
+    assert!(
+        words[0].0 >= 0.0 && words.last().unwrap().1 <= 26.72 + 1e-9,
+        "{words:?}"
+    );
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.contains("xmax = 26.723"),
+        "the tiers cover the recording"
+    );
+    // measured: 36 errors of the 58 reference words (62.1%; pocketsphinx 5's three passes: 26)
+    let truth: Vec<String> = tier(&reference, "words")
+        .into_iter()
+        .map(|w| w.2.to_lowercase())
+        .filter(|w| !w.is_empty() && !w.starts_with('<'))
+        .collect();
+    let truth: Vec<&str> = truth.iter().map(String::as_str).collect();
+    let wer = word_errors(&truth, &said) as f64 / truth.len() as f64;
+    assert!(wer <= 0.7, "WER {wer:.3}: {said:?}");
+    // the phones of the words heard: 133 of the 203 reference phones matched (the phone
+    // loop: 93), median 10 ms
+    let s = String::from_utf8_lossy(&o.stdout);
+    let matched: usize = s
+        .split("matched ")
+        .nth(1)
+        .unwrap()
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(matched >= 120, "{s}");
+    let (median, _, within20, _) = agreement(&o);
+    assert!(median <= 15.0 && within20 >= 75.0, "{s}");
     // and straight to an animation
     let curves = tmp("recognised.csv");
     let o = oris(
@@ -820,4 +930,51 @@ fn a_word_the_lexicon_lacks_needs_espeak_ng_and_says_so() {
         "{e}"
     );
     assert!(!out.exists());
+}
+
+#[test]
+fn without_the_word_model_phones_are_recognised_and_the_package_named() {
+    if !have_model() {
+        return;
+    }
+    // the acoustic model alone, with no en-us.lm.bin beside it
+    let dir = tmp("model-without-lm").join("en-us");
+    std::fs::create_dir_all(&dir).unwrap();
+    for f in [
+        "mdef",
+        "means",
+        "variances",
+        "sendump",
+        "transition_matrices",
+        "feat.params",
+        "noisedict",
+    ] {
+        let to = dir.join(f);
+        if !to.exists() {
+            std::os::unix::fs::symlink(Path::new(oris::recording::DEBIAN_MODEL).join(f), &to)
+                .unwrap();
+        }
+    }
+    let out = tmp("without-lm.TextGrid");
+    let o = oris(
+        &[
+            "align",
+            repo("tests/data/alignment/mfa-michael.wav")
+                .to_str()
+                .unwrap(),
+            "--model",
+            dir.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let said = err(&o);
+    assert!(
+        said.contains("no word language model") && said.contains("pocketsphinx-en-us"),
+        "{said}"
+    );
+    assert!(tier(&out, "words").is_empty(), "phones only");
+    assert!(!tier(&out, "phones").is_empty());
 }

@@ -60,6 +60,8 @@ pub struct RecordingOptions {
     /// to the acoustic model; other languages are warped onto espeak-ng's speech of the text
     /// ([`crate::warp`]).
     pub language: Option<String>,
+    /// Without the words: what to recognise (words by default, phones on request).
+    pub recognise: crate::recognition::Recognise,
 }
 
 /// Aligns a recording to `words` in their language: English by the acoustic model
@@ -322,7 +324,7 @@ fn features_of(
 
 /// The model, found and loaded, the recording's features and its length (a silent recording
 /// is an error: there is nothing to align or recognise).
-fn prepare(
+pub(crate) fn prepare(
     recording: Recording,
     name: &str,
     options: &RecordingOptions,
@@ -340,64 +342,7 @@ fn prepare(
     Ok((dir, model, frames, duration))
 }
 
-/// The phones of a recording whose words are unknown: a loop of the model's phones weighted
-/// by its phone trigram model (`en-us-phone.lm.bin` beside the model's folder, as Debian
-/// installs it; without it, unweighted). No words; phones in ARPAbet without stress,
-/// silence and noises as empty labels.
-pub fn recognise_recording(
-    recording: Recording,
-    name: &str,
-    options: &RecordingOptions,
-) -> Result<AlignedSpeech> {
-    let (dir, model, frames, duration) = prepare(recording, name, options)?;
-    let lm_path = [
-        dir.parent().map(|p| p.join("en-us-phone.lm.bin")),
-        Some(dir.join("en-us-phone.lm.bin")),
-    ]
-    .into_iter()
-    .flatten()
-    .find(|p| p.is_file());
-    let mut notes = vec![format!(
-        "{name}: phones recognised over the acoustic model in {} (no words)",
-        dir.display()
-    )];
-    let lm = match &lm_path {
-        Some(p) => {
-            notes.push(format!("phone trigrams from {}", p.display()));
-            Some(
-                oris_align::lm::PhoneLm::load(p, &model.mdef)
-                    .map_err(|e| Error::input(e.to_string()))?,
-            )
-        }
-        None => {
-            notes.push("no phone language model beside the acoustic model: every phone equally likely after every other".to_string());
-            None
-        }
-    };
-    let timed = oris_align::recognise::recognise(&model, &frames, lm.as_ref(), &Default::default())
-        .map_err(|e| Error::input(format!("{name}: {e}")))?;
-    let at = |f: usize| Alignment::boundary_seconds(f, frames.len(), duration);
-    let phones = gap_free(
-        timed.iter().map(|p| AlignedPhone {
-            start: at(p.start),
-            end: at(p.end),
-            // silence and noises as empty labels
-            label: if model.mdef.is_filler(p.phone) {
-                String::new()
-            } else {
-                model.mdef.ci_phones()[p.phone as usize].clone()
-            },
-        }),
-        duration,
-    );
-    Ok(AlignedSpeech {
-        words: Vec::new(),
-        phones,
-        duration,
-        notes,
-        alphabet: Alphabet::Arpabet,
-    })
-}
+pub use crate::recognition::recognise_recording;
 
 /// Aligns `audio` to `words` (as [`words_of_text`] gives them) by the acoustic model; `name`
 /// is for messages.
@@ -413,6 +358,19 @@ pub fn align_recording(
         )));
     }
     let (dir, model, frames, duration) = prepare(recording, name, options)?;
+    align_frames(&dir, &model, &frames, duration, words, name)
+}
+
+/// Aligns the features of a recording (`frames`, `duration` seconds) to `words` by `model`
+/// (from `dir`); `name` is for messages.
+pub(crate) fn align_frames(
+    dir: &Path,
+    model: &AcousticModel,
+    frames: &[[f32; 39]],
+    duration: f64,
+    words: &[String],
+    name: &str,
+) -> Result<AlignedSpeech> {
     let lexicon = Lexicon::cmudict();
     let mut pron = Pronouncer::new(lexicon);
     let mut variants: Vec<Vec<String>> = Vec::with_capacity(words.len());
@@ -443,7 +401,7 @@ pub fn align_recording(
             repeat: hold(w),
         });
     }
-    let a = align(&model, &frames, &models, &Options::default())
+    let a = align(model, frames, &models, &Options::default())
         .map_err(|e| Error::input(format!("{name}: {e}")))?;
     let mut notes = vec![format!(
         "{name}: {} words aligned over the acoustic model in {}",
