@@ -313,6 +313,10 @@ mod tests {
             let err = with(&format!("{base}{entry}")).expect_err(entry).to_string();
             assert!(err.contains("test.toml") && err.contains("x") && err.contains(says), "{err}");
         }
+        let err = with("name = \"x\"\nat = \"glabella\"\nradius = \"wide\"\npattern = \"parallel\"\nacross = [1, 0, 0]\nspacing = 0.3\ndoes = \"x\"")
+            .expect_err("a word for a radius")
+            .to_string();
+        assert!(err.contains("test.toml") && err.contains("radius must be a number or [x, y, z]"), "{err}");
         let err = with(&format!("{base}pattern = \"spiral\"\nspacing = 1"))
             .expect_err("unknown pattern")
             .to_string();
