@@ -68,7 +68,10 @@ pub fn bind(specs: &[FoldSpec], face: &Face, source_name: &str) -> Result<Vec<Fo
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(invalid(&s.name, format!("{field} must be a positive number, found {v}")))
+                Err(invalid(
+                    &s.name,
+                    format!("{field} must be a positive number, found {v}"),
+                ))
             }
         };
         for r in s.radius.axes() {
@@ -76,18 +79,30 @@ pub fn bind(specs: &[FoldSpec], face: &Face, source_name: &str) -> Result<Vec<Fo
         }
         positive("spacing", s.spacing)?;
         if !s.phase.is_finite() {
-            return Err(invalid(&s.name, format!("phase must be a number, found {}", s.phase)));
+            return Err(invalid(
+                &s.name,
+                format!("phase must be a number, found {}", s.phase),
+            ));
         }
         if !(0.0..=1.0).contains(&s.depth) {
-            return Err(invalid(&s.name, format!("depth must be in 0..1, found {}", s.depth)));
+            return Err(invalid(
+                &s.name,
+                format!("depth must be in 0..1, found {}", s.depth),
+            ));
         }
         let direction = |field: &str, v: Option<[f32; 3]>| -> Result<Vec3, RigError> {
             let v = v.ok_or_else(|| {
-                invalid(&s.name, format!("a {:?} fold needs `{field}`", s.pattern).to_lowercase())
+                invalid(
+                    &s.name,
+                    format!("a {:?} fold needs `{field}`", s.pattern).to_lowercase(),
+                )
             })?;
             let v = Vec3::from(v);
             if !v.is_finite() || v.length() < 1e-6 {
-                return Err(invalid(&s.name, format!("{field} must be a direction, found {v}")));
+                return Err(invalid(
+                    &s.name,
+                    format!("{field} must be a direction, found {v}"),
+                ));
             }
             Ok(v.normalize())
         };
@@ -98,7 +113,10 @@ pub fn bind(specs: &[FoldSpec], face: &Face, source_name: &str) -> Result<Vec<Fo
             FoldPattern::Radial => {
                 let fan = s.fan_deg.unwrap_or(180.0);
                 if !(fan > 0.0 && fan <= 180.0) {
-                    return Err(invalid(&s.name, format!("fan_deg must be in 0..180, found {fan}")));
+                    return Err(invalid(
+                        &s.name,
+                        format!("fan_deg must be in 0..180, found {fan}"),
+                    ));
                 }
                 FoldRun::Radial {
                     toward: direction("toward", s.toward)?,
@@ -114,7 +132,10 @@ pub fn bind(specs: &[FoldSpec], face: &Face, source_name: &str) -> Result<Vec<Fo
                         .into(),
                 ));
             }
-            vec![(s.name.clone(), false), (crate::rig::spec::mirror_name(&s.name), true)]
+            vec![
+                (s.name.clone(), false),
+                (crate::rig::spec::mirror_name(&s.name), true),
+            ]
         } else {
             vec![(s.name.clone(), false)]
         };
@@ -122,13 +143,19 @@ pub fn bind(specs: &[FoldSpec], face: &Face, source_name: &str) -> Result<Vec<Fo
             if out.iter().any(|f| f.name == name) {
                 return Err(invalid(&name, "defined twice".into()));
             }
-            let at = if mirror { s.at.mirrored() } else { s.at.clone() };
+            let at = if mirror {
+                s.at.mirrored()
+            } else {
+                s.at.clone()
+            };
             let centre = at
                 .resolve(face)
                 .map_err(|r| invalid(&name, format!("at: {r}")))?;
             let flip = |v: Vec3| if mirror { Vec3::new(-v.x, v.y, v.z) } else { v };
             let run = match run {
-                FoldRun::Parallel { across } => FoldRun::Parallel { across: flip(across) },
+                FoldRun::Parallel { across } => FoldRun::Parallel {
+                    across: flip(across),
+                },
                 FoldRun::Radial { toward, half_angle } => FoldRun::Radial {
                     toward: flip(toward),
                     half_angle,
@@ -227,7 +254,11 @@ pub fn fold_map(face: &Face, folds: &[Fold]) -> FoldMap {
                 let first_nearest = weight == 0.0 && Some(k) == nearest && best_weight <= 0.0;
                 if (weight > best_weight || first_nearest) && across != Vec3::ZERO {
                     second = second.max(best_weight);
-                    best = FoldVertex { weight, phase, across };
+                    best = FoldVertex {
+                        weight,
+                        phase,
+                        across,
+                    };
                     best_weight = weight;
                 } else {
                     second = second.max(weight);
@@ -253,7 +284,13 @@ mod tests {
         let face = Face::canonical();
         let rig = Rig::default_for(&face);
         let names: Vec<&str> = rig.folds.iter().map(|f| f.name.as_str()).collect();
-        for n in ["forehead", "glabella", "crows_feet_left", "crows_feet_right", "lower_lid_right"] {
+        for n in [
+            "forehead",
+            "glabella",
+            "crows_feet_left",
+            "crows_feet_right",
+            "lower_lid_right",
+        ] {
             assert!(names.contains(&n), "{n} missing from {names:?}");
         }
         let map = fold_map(&face, &rig.folds);
@@ -291,7 +328,11 @@ mod tests {
         let rise = face.landmark_position("forehead_top").unwrap().y
             - face.landmark_position("forehead_centre").unwrap().y;
         let want = rise / (0.8 * face.scale);
-        assert!(((top.phase - f.phase) - want).abs() < 0.05, "{} {want}", top.phase - f.phase);
+        assert!(
+            ((top.phase - f.phase) - want).abs() < 0.05,
+            "{} {want}",
+            top.phase - f.phase
+        );
     }
 
     #[test]
@@ -303,20 +344,40 @@ mod tests {
         };
         let base = "name = \"x\"\nat = \"glabella\"\nradius = 1\ndoes = \"x\"\n";
         for (entry, says) in [
-            ("pattern = \"parallel\"\nacross = [1, 0, 0]\nspacing = 0", "spacing must be a positive"),
+            (
+                "pattern = \"parallel\"\nacross = [1, 0, 0]\nspacing = 0",
+                "spacing must be a positive",
+            ),
             ("pattern = \"parallel\"\nspacing = 0.3", "needs `across`"),
             ("pattern = \"radial\"\nspacing = 0.3", "needs `toward`"),
-            ("pattern = \"parallel\"\nacross = [0, 0, 0]\nspacing = 0.3", "must be a direction"),
-            ("pattern = \"radial\"\ntoward = [1, 0, 0]\nfan_deg = 200\nspacing = 0.3", "fan_deg"),
-            ("pattern = \"parallel\"\nacross = [1, 0, 0]\nspacing = 0.3\ndepth = 2", "depth"),
+            (
+                "pattern = \"parallel\"\nacross = [0, 0, 0]\nspacing = 0.3",
+                "must be a direction",
+            ),
+            (
+                "pattern = \"radial\"\ntoward = [1, 0, 0]\nfan_deg = 200\nspacing = 0.3",
+                "fan_deg",
+            ),
+            (
+                "pattern = \"parallel\"\nacross = [1, 0, 0]\nspacing = 0.3\ndepth = 2",
+                "depth",
+            ),
         ] {
-            let err = with(&format!("{base}{entry}")).expect_err(entry).to_string();
-            assert!(err.contains("test.toml") && err.contains("x") && err.contains(says), "{err}");
+            let err = with(&format!("{base}{entry}"))
+                .expect_err(entry)
+                .to_string();
+            assert!(
+                err.contains("test.toml") && err.contains("x") && err.contains(says),
+                "{err}"
+            );
         }
         let err = with("name = \"x\"\nat = \"glabella\"\nradius = \"wide\"\npattern = \"parallel\"\nacross = [1, 0, 0]\nspacing = 0.3\ndoes = \"x\"")
             .expect_err("a word for a radius")
             .to_string();
-        assert!(err.contains("test.toml") && err.contains("radius must be a number or [x, y, z]"), "{err}");
+        assert!(
+            err.contains("test.toml") && err.contains("radius must be a number or [x, y, z]"),
+            "{err}"
+        );
         let err = with(&format!("{base}pattern = \"spiral\"\nspacing = 1"))
             .expect_err("unknown pattern")
             .to_string();

@@ -115,7 +115,11 @@ impl FoldField {
         to_camera: impl Fn(Vec3) -> Vec3,
         out: &mut Vec<[f32; 5]>,
     ) {
-        assert_eq!(positions.len(), mesh.positions.len(), "folds: one position per vertex");
+        assert_eq!(
+            positions.len(),
+            mesh.positions.len(),
+            "folds: one position per vertex"
+        );
         let fresh = match &self.map {
             Some(m) => Arc::ptr_eq(m, &folds.map) || **m == *folds.map,
             None => false,
@@ -342,10 +346,16 @@ mod tests {
         let (s, c) = 40f32.to_radians().sin_cos();
         let cases: [(&str, Box<dyn Fn(Vec3) -> Vec3>); 4] = [
             ("rest", Box::new(|p| p)),
-            ("rigid", Box::new(move |p| Vec3::new(p.x + 1.0, p.y * c - p.z * s, p.y * s + p.z * c))),
+            (
+                "rigid",
+                Box::new(move |p| Vec3::new(p.x + 1.0, p.y * c - p.z * s, p.y * s + p.z * c)),
+            ),
             ("stretched", Box::new(|p| Vec3::new(p.x, p.y * 1.3, p.z))),
             // Squeezed across the folds' direction only: they do not care.
-            ("squeezed sideways", Box::new(|p| Vec3::new(p.x * 0.6, p.y, p.z))),
+            (
+                "squeezed sideways",
+                Box::new(|p| Vec3::new(p.x * 0.6, p.y, p.z)),
+            ),
         ];
         for (name, f) in cases {
             let worst = strengths(&mesh, &folds, f).into_iter().fold(0.0, f32::max);
@@ -384,7 +394,10 @@ mod tests {
             .map(|k| tilt(3.0 + k as f32 / 200.0))
             .map(|t| t.y.abs() / t.z)
             .fold(0.0, f32::max);
-        assert!((steepest - folds.slope * 0.5).abs() < 0.01, "steepest {steepest}");
+        assert!(
+            (steepest - folds.slope * 0.5).abs() < 0.01,
+            "steepest {steepest}"
+        );
         assert!(tilt(3.1).y < 0.0 && tilt(2.9).y > 0.0);
         // No strength, no tilt.
         assert_eq!(perturb(n, [3.1, 0.0, 0.0, 1.0, 0.0], &folds), n);

@@ -262,13 +262,20 @@ pub(crate) fn render_at_rate(
     if let Some(f) = &opts.folds {
         folds::FoldField::default().vertex_attributes(mesh, positions, f, to_cam, &mut fold_attrs);
     }
-    let tris = raster::prepare(&mesh.triangles, &cam_pos, &cam_n, &fold_attrs, &proj, |t, back| {
-        if back {
-            Material::Cavity as u8
-        } else {
-            mesh.materials.get(t).copied().unwrap_or(Material::Skin) as u8
-        }
-    });
+    let tris = raster::prepare(
+        &mesh.triangles,
+        &cam_pos,
+        &cam_n,
+        &fold_attrs,
+        &proj,
+        |t, back| {
+            if back {
+                Material::Cavity as u8
+            } else {
+                mesh.materials.get(t).copied().unwrap_or(Material::Skin) as u8
+            }
+        },
+    );
 
     let resolver = Resolver {
         tris: &tris,

@@ -197,9 +197,8 @@ fn setup(v: [ClipVert; 3], proj: &Projection, look_of: &dyn Fn(bool) -> u8) -> O
         invz[0],
     ];
     let look = look_of(back);
-    let folded = !back
-        && look == oris_mesh::Material::Skin as u8
-        && verts.iter().any(|v| v.fold[1] != 0.0);
+    let folded =
+        !back && look == oris_mesh::Material::Skin as u8 && verts.iter().any(|v| v.fold[1] != 0.0);
     Some(Tri {
         fx,
         fy,
@@ -373,7 +372,9 @@ mod tests {
             Vec3::new(-0.5, 0.5, z),
         ];
         let n = vec![Vec3::Z; 4];
-        let tris = prepare(&[[0, 1, 2], [0, 2, 3]], &pos, &n, &[], &proj(), |_, b| b as u8);
+        let tris = prepare(&[[0, 1, 2], [0, 2, 3]], &pos, &n, &[], &proj(), |_, b| {
+            b as u8
+        });
         assert_eq!(tris.len(), 2);
         assert!(tris.iter().all(|t| t.look == 0), "both seen from the front");
         let bins = bin(&tris, 16, 16, 16);

@@ -57,7 +57,9 @@ impl Resolver<'_> {
             let w = [l0 * t.invz[0], l1 * t.invz[1], l2 * t.invz[2]];
             let sum = w[0] + w[1] + w[2];
             if sum > 0.0 {
-                let a = std::array::from_fn(|k| (f[0][k] * w[0] + f[1][k] * w[1] + f[2][k] * w[2]) / sum);
+                let a = std::array::from_fn(|k| {
+                    (f[0][k] * w[0] + f[1][k] * w[1] + f[2][k] * w[2]) / sum
+                });
                 n = crate::folds::perturb(n, a, folds);
             }
         }

@@ -104,9 +104,14 @@ fn folds_show_on_the_squeezed_forehead_and_nowhere_at_rest() {
     };
     eprintln!("raised brows: {n} pixels differ, rows {top}..{bottom}, eyes at row {eyes}");
     assert!(n > 2000, "only {n} pixels fold");
-    assert!(bottom < eyes, "folds reach row {bottom}, below the eyes at {eyes}");
+    assert!(
+        bottom < eyes,
+        "folds reach row {bottom}, below the eyes at {eyes}"
+    );
     // On the forehead the folds change the shading by several levels on average.
-    let lum = |p: &image::Rgb<u8>| 0.2126 * p.0[0] as f64 + 0.7152 * p.0[1] as f64 + 0.0722 * p.0[2] as f64;
+    let lum = |p: &image::Rgb<u8>| {
+        0.2126 * p.0[0] as f64 + 0.7152 * p.0[1] as f64 + 0.0722 * p.0[2] as f64
+    };
     let band: Vec<f64> = (top..=bottom)
         .flat_map(|y| (150..250).map(move |x| (x, y)))
         .map(|(x, y)| (lum(a.get_pixel(x, y)) - lum(b.get_pixel(x, y))).abs())

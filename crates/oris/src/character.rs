@@ -11,16 +11,16 @@ use crate::error::{Error, Result};
 use oris_face::description::FaceDescription;
 use oris_face::rig::{RigSpec, DEFAULT_RIG};
 use oris_face::{Face, PoseField, Rig};
-use oris_mesh::TriMesh;
 use oris_mesh::FoldMap;
+use oris_mesh::TriMesh;
 use oris_render::{Camera, Folds, RenderOptions, View};
-use std::sync::Arc;
 use oris_speech::expression::Expressions;
 use oris_speech::phoneme::Inventory;
 use oris_speech::timeline::{Coarticulation, Library};
 use oris_speech::viseme::{BlendRules, BoundVisemes, Visemes};
 use oris_speech::KeepRules;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// User files that replace or extend the embedded defaults (all optional).
 #[derive(Clone, Debug, Default)]

@@ -18,8 +18,8 @@ pub(crate) mod spec;
 pub use crate::datafile::{toml_message, DataFileError as RigError};
 pub use bound::{BoundLinear, Control, ControlKind, Rig};
 pub use spec::{
-    BoneSpec, EyelidSpec, FoldPattern, FoldRadius, FoldSpec, GazeSpec, JawSpec, LinearSpec, PointSpec,
-    RigSpec, SphincterSpec, TongueSpec,
+    BoneSpec, EyelidSpec, FoldPattern, FoldRadius, FoldSpec, GazeSpec, JawSpec, LinearSpec,
+    PointSpec, RigSpec, SphincterSpec, TongueSpec,
 };
 
 /// The default face's rig file (`assets/rigs/default.toml`), embedded.

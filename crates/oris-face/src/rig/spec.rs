@@ -277,7 +277,10 @@ pub struct FoldSpec {
 
 /// A fold region's size: one radius, or one per axis.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
-#[serde(untagged, expecting = "radius must be a number or [x, y, z] (reference cm)")]
+#[serde(
+    untagged,
+    expecting = "radius must be a number or [x, y, z] (reference cm)"
+)]
 pub enum FoldRadius {
     /// A sphere.
     Sphere(f32),

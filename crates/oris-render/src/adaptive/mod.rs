@@ -430,7 +430,8 @@ impl Renderer {
         }
         if let Some(f) = &opts.folds {
             let basis = camera.basis();
-            let to_cam = |p: Vec3| Vec3::new(p.dot(basis.right), p.dot(basis.up), p.dot(basis.back));
+            let to_cam =
+                |p: Vec3| Vec3::new(p.dot(basis.right), p.dot(basis.up), p.dot(basis.back));
             self.fold_field
                 .vertex_attributes(mesh, positions, f, to_cam, &mut self.fold_attrs);
         }

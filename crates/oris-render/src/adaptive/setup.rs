@@ -410,9 +410,7 @@ fn push_tri(
     ];
     let (e0, e1) = (wn[0] - wn[2], wn[1] - wn[2]);
     let look = if back { CAVITY } else { mat };
-    let folded = !back
-        && mat == Material::Skin as u8
-        && v.iter().any(|p| p.fold[1] != 0.0);
+    let folded = !back && mat == Material::Skin as u8 && v.iter().any(|p| p.fold[1] != 0.0);
     let detail = if folded {
         crate::folds::detail([v[0].fold[0], v[1].fold[0], v[2].fold[0]], px, py, 1.0)
     } else {

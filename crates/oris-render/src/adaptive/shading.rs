@@ -422,7 +422,8 @@ impl Renderer {
         let ftris = &ftris[..];
         let fold = folds.as_ref();
         // Whether any triangle of this band has folds.
-        let band_folds = fold.is_some() && bins[band.b].iter().any(|&i| stris[i as usize].fold != NONE);
+        let band_folds =
+            fold.is_some() && bins[band.b].iter().any(|&i| stris[i as usize].fold != NONE);
         // The normal of `t` at (x, y), tilted by the folds where it has them.
         let normal = |t: &STri, n: Vec3A, x: f32, y: f32| -> Vec3A {
             match (fold, ftris.get(t.fold as usize)) {
