@@ -43,6 +43,21 @@ pub fn run(a: MusclesArgs) -> Result<()> {
             if flat.is_empty() { String::new() } else { format!(" (not under {})", flat.join(", ")) }
         );
     }
+    for f in &rig.folds {
+        let run = match f.run {
+            oris::face::folds::FoldRun::Parallel { .. } => "parallel",
+            oris::face::folds::FoldRun::Radial { .. } => "fanning out",
+        };
+        outln!(
+            "folds (beyond the paper, drawn): {}: {run}, creases {:.2} apart (face units): {}",
+            f.name,
+            f.spacing,
+            f.does
+        );
+    }
+    if !rig.folds.is_empty() {
+        outln!();
+    }
     outln!(
         "{:<46} {:<10} {:<6} {:>6} {:>5}  does",
         "control",

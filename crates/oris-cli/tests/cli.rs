@@ -144,6 +144,11 @@ fn muscles_lists_the_25_muscles_and_the_jaw() {
         text.contains("levator_labii_superioris_right") && text.contains("raises the upper lip")
     );
     assert!(text.contains("bone (beyond the paper): brow_ridge: the supraorbital ridge"));
+    assert!(
+        text.contains("folds (beyond the paper, drawn): glabella: parallel, creases 0.45")
+            && text.contains("folds (beyond the paper, drawn): crows_feet_right: fanning out"),
+        "{text}"
+    );
     assert!(text.contains("skin (beyond the paper): 0.3 cm of tissue bunches outward where a linear muscle squeezes it (not under frontalis_inner_left, frontalis_inner_right, frontalis_outer_left, frontalis_outer_right)"), "{text}");
 }
 
