@@ -9,7 +9,7 @@ file against its reference words (FILE.TextGrid's `words` tier beside it, else F
 markup such as <vocnoise> left out, then pooled, as docs/alignment.md reports it.
 
     /work/venv-ps/bin/python tools/pocketsphinx-reference/words.py --wer \
-        tests/data/alignment/*.wav ../shared/data/speech/librivox-08*.wav
+        tests/data/alignment/*.wav data/speech/librivox-08*.wav
 """
 import argparse
 import json

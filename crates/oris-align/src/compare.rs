@@ -8,6 +8,23 @@
 //! (whose start is the lips' closure) the share of start errors within 40 ms. Phones it
 //! could not match are counted, not measured.
 
+/// Word errors of `hypothesis` against `reference`: the fewest substitutions, deletions and
+/// insertions that turn one into the other (their sum over the reference's length is the
+/// word error rate).
+pub fn word_errors<T: PartialEq>(reference: &[T], hypothesis: &[T]) -> usize {
+    let mut row: Vec<usize> = (0..=hypothesis.len()).collect();
+    for (i, r) in reference.iter().enumerate() {
+        let mut next = vec![i + 1; hypothesis.len() + 1];
+        for (j, h) in hypothesis.iter().enumerate() {
+            next[j + 1] = (row[j] + usize::from(r != h))
+                .min(row[j + 1] + 1)
+                .min(next[j] + 1);
+        }
+        row = next;
+    }
+    row[hypothesis.len()]
+}
+
 /// A timed phone label.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Interval {
@@ -159,6 +176,17 @@ pub fn compare(reference: &[Interval], hypothesis: &[Interval]) -> Agreement {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn word_errors_count_substitutions_deletions_and_insertions() {
+        let r = ["the", "cat", "sat", "down"];
+        assert_eq!(word_errors(&r, &r), 0);
+        assert_eq!(word_errors(&r, &["the", "bat", "sat", "down"]), 1);
+        assert_eq!(word_errors(&r, &["the", "sat", "down"]), 1);
+        assert_eq!(word_errors(&r, &["the", "cat", "sat", "right", "down"]), 1);
+        assert_eq!(word_errors(&r, &[]), 4);
+        assert_eq!(word_errors::<&str>(&[], &["a", "b"]), 2);
+    }
 
     fn iv(s: f64, e: f64, l: &str) -> Interval {
         Interval {

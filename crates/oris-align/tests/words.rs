@@ -104,21 +104,6 @@ fn normalise(text: &str) -> Vec<String> {
         .collect()
 }
 
-/// Word errors (substitutions, deletions, insertions) of `hyp` against `reference`.
-fn errors(reference: &[String], hyp: &[String]) -> usize {
-    let mut row: Vec<usize> = (0..=hyp.len()).collect();
-    for (i, r) in reference.iter().enumerate() {
-        let mut next = vec![i + 1; hyp.len() + 1];
-        for (j, h) in hyp.iter().enumerate() {
-            next[j + 1] = (row[j] + usize::from(r != h))
-                .min(row[j + 1] + 1)
-                .min(next[j] + 1);
-        }
-        row = next;
-    }
-    row[hyp.len()]
-}
-
 struct Run {
     errors: usize,
     words: usize,
@@ -142,7 +127,7 @@ fn run(w: &Words, wav: &Path, reference: &[String], options: &WordOptions) -> Ru
     let seconds = t.elapsed().as_secs_f64();
     let hyp = spelled(w, &result);
     Run {
-        errors: errors(reference, &hyp),
+        errors: oris_align::compare::word_errors(reference, &hyp),
         words: reference.len(),
         seconds,
         audio: frames.len() as f64 / 100.0,
@@ -153,7 +138,7 @@ fn run(w: &Words, wav: &Path, reference: &[String], options: &WordOptions) -> Ru
 }
 
 /// The recordings with reference words: the repository's (TextGrid word tiers) and the two
-/// LibriVox readings beside the shared data (plain text), when present.
+/// LibriVox readings in data/speech (plain text; pocketsphinx's test data, BSD).
 fn recordings() -> Vec<(String, PathBuf, Vec<String>)> {
     let mut out = Vec::new();
     for name in [
@@ -171,15 +156,15 @@ fn recordings() -> Vec<(String, PathBuf, Vec<String>)> {
         out.push((name.to_string(), dir.join(format!("{name}.wav")), reference));
     }
     for name in ["librivox-0870", "librivox-0880"] {
-        let dir = repo("../shared/data/speech");
+        let dir = repo("data/speech");
         let text = dir.join(format!("{name}.txt"));
-        if let Ok(t) = std::fs::read_to_string(&text) {
-            out.push((
-                name.to_string(),
-                dir.join(format!("{name}.wav")),
-                normalise(&t),
-            ));
-        }
+        let t =
+            std::fs::read_to_string(&text).unwrap_or_else(|e| panic!("{}: {e}", text.display()));
+        out.push((
+            name.to_string(),
+            dir.join(format!("{name}.wav")),
+            normalise(&t),
+        ));
     }
     out
 }

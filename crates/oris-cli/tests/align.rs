@@ -45,6 +45,16 @@ fn oris(args: &[&str], env: &[(&str, &str)]) -> Output {
     c.output().unwrap()
 }
 
+/// How many reference phones `oris align --reference` matched (its "matched N" report).
+fn matched_phones(o: &Output) -> usize {
+    String::from_utf8_lossy(&o.stdout)
+        .split("matched ")
+        .nth(1)
+        .and_then(|t| t.split_whitespace().next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no 'matched N' in: {}", String::from_utf8_lossy(&o.stdout)))
+}
+
 /// The numbers `--reference` prints: (median ms, p90 ms, % within 20 ms, % of p/b/m onsets within 40 ms).
 fn agreement(o: &Output) -> (f64, f64, f64, f64) {
     let s = String::from_utf8_lossy(&o.stdout);
@@ -709,34 +719,11 @@ fn a_recording_without_its_words_has_its_phones_recognised() {
     assert!(err(&o).contains("phone trigrams"), "{}", err(&o));
     // measured: 93 of 203 phones matched (pocketsphinx 5's allphone search: 83), median 10 ms
     let s = String::from_utf8_lossy(&o.stdout);
-    let matched: usize = s
-        .split("matched ")
-        .nth(1)
-        .unwrap()
-        .split_whitespace()
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
+    let matched = matched_phones(&o);
     assert!(matched >= 85, "{s}");
     let (median, _, within20, _) = agreement(&o);
     assert!(median <= 15.0 && within20 >= 60.0, "{s}");
     assert!(tier(&out, "words").is_empty(), "no words without a text");
-}
-
-/// Words edit distance of `hyp` against `reference`.
-fn word_errors(reference: &[&str], hyp: &[&str]) -> usize {
-    let mut row: Vec<usize> = (0..=hyp.len()).collect();
-    for (i, r) in reference.iter().enumerate() {
-        let mut next = vec![i + 1; hyp.len() + 1];
-        for (j, h) in hyp.iter().enumerate() {
-            next[j + 1] = (row[j] + usize::from(r != h))
-                .min(row[j + 1] + 1)
-                .min(next[j] + 1);
-        }
-        row = next;
-    }
-    row[hyp.len()]
 }
 
 #[test]
@@ -791,20 +778,12 @@ fn a_recording_without_its_words_has_its_words_recognised() {
         .filter(|w| !w.is_empty() && !w.starts_with('<'))
         .collect();
     let truth: Vec<&str> = truth.iter().map(String::as_str).collect();
-    let wer = word_errors(&truth, &said) as f64 / truth.len() as f64;
+    let wer = oris::align::compare::word_errors(&truth, &said) as f64 / truth.len() as f64;
     assert!(wer <= 0.7, "WER {wer:.3}: {said:?}");
     // the phones of the words heard: 133 of the 203 reference phones matched (the phone
     // loop: 93), median 10 ms
     let s = String::from_utf8_lossy(&o.stdout);
-    let matched: usize = s
-        .split("matched ")
-        .nth(1)
-        .unwrap()
-        .split_whitespace()
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
+    let matched = matched_phones(&o);
     assert!(matched >= 120, "{s}");
     let (median, _, within20, _) = agreement(&o);
     assert!(median <= 15.0 && within20 >= 75.0, "{s}");
