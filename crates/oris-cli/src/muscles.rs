@@ -15,17 +15,28 @@ pub fn run(a: MusclesArgs) -> Result<()> {
     let character = crate::character_args::load(&a.face, &LibraryArgs::default())?;
     let rig = &character.rig;
     let paper_linear = rig.linear.iter().filter(|m| !m.beyond_paper).count();
-    let beyond: Vec<&str> = rig
-        .controls
-        .iter()
-        .filter(|c| matches!(c.kind, ControlKind::Linear(i) if rig.linear[i].beyond_paper))
-        .map(|c| c.name.as_str())
-        .collect();
+    let names = |keep: &dyn Fn(ControlKind) -> bool| -> Vec<&str> {
+        rig.controls
+            .iter()
+            .filter(|c| keep(c.kind))
+            .map(|c| c.name.as_str())
+            .collect()
+    };
+    let beyond = names(&|k| matches!(k, ControlKind::Linear(i) if rig.linear[i].beyond_paper));
+    let rings = names(&|k| matches!(k, ControlKind::Ring(_)));
+    let listed = |v: Vec<&str>, kind: &str| {
+        if v.is_empty() {
+            String::new()
+        } else {
+            format!("{} ({kind}), ", v.join(", "))
+        }
+    };
     outln!(
-        "{} muscles ({} linear, 1 sphincter) plus jaw rotation; beyond the paper: {}eyelids, gaze and tongue.\n",
+        "{} muscles ({} linear, 1 sphincter) plus jaw rotation; beyond the paper: {}{}eyelids, gaze and tongue.\n",
         rig.muscle_count(),
         paper_linear,
-        if beyond.is_empty() { String::new() } else { format!("{} (linear*), ", beyond.join(", ")) }
+        listed(beyond, "linear*"),
+        listed(rings, "ring*")
     );
     for b in &rig.bones {
         outln!("bone (beyond the paper): {}: {}\n", b.name, b.does);
@@ -34,11 +45,15 @@ pub fn run(a: MusclesArgs) -> Result<()> {
         let flat: Vec<&str> = rig
             .controls
             .iter()
-            .filter(|c| matches!(c.kind, ControlKind::Linear(i) if rig.linear[i].bunching == 0.0))
+            .filter(|c| match c.kind {
+                ControlKind::Linear(i) => rig.linear[i].bunching == 0.0,
+                ControlKind::Ring(i) => rig.rings[i].bunching == 0.0,
+                _ => false,
+            })
             .map(|c| c.name.as_str())
             .collect();
         outln!(
-            "skin (beyond the paper): {} cm of tissue bunches outward where a linear muscle squeezes it{}\n",
+            "skin (beyond the paper): {} cm of tissue bunches outward where a muscle squeezes it{}\n",
             rig.skin_thickness,
             if flat.is_empty() { String::new() } else { format!(" (not under {})", flat.join(", ")) }
         );
@@ -73,6 +88,7 @@ pub fn run(a: MusclesArgs) -> Result<()> {
             }
             ControlKind::Linear(i) => ("linear", rig.linear[i].lips.name()),
             ControlKind::Sphincter => ("sphincter", "both"),
+            ControlKind::Ring(_) => ("ring*", "-"),
             ControlKind::Jaw => ("jaw", "-"),
             ControlKind::Eyelid(_) => ("eyelid", "-"),
             ControlKind::Tongue(_) => ("tongue", "-"),

@@ -149,7 +149,7 @@ fn muscles_lists_the_25_muscles_and_the_jaw() {
             && text.contains("folds (beyond the paper, drawn): crows_feet_right: fanning out"),
         "{text}"
     );
-    assert!(text.contains("skin (beyond the paper): 0.3 cm of tissue bunches outward where a linear muscle squeezes it (not under frontalis_inner_left, frontalis_inner_right, frontalis_outer_left, frontalis_outer_right)"), "{text}");
+    assert!(text.contains("skin (beyond the paper): 0.3 cm of tissue bunches outward where a muscle squeezes it (not under frontalis_inner_left, frontalis_inner_right, frontalis_outer_left, frontalis_outer_right)"), "{text}");
 }
 
 #[test]

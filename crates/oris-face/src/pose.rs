@@ -16,7 +16,7 @@ use crate::bone::Slide;
 use crate::bulge::Bulge;
 use crate::eye::{elevation_rotation, gaze_rotation, Eyelid};
 use crate::face::{Face, Part};
-use crate::rig::{BoundLinear, ControlKind, Rig};
+use crate::rig::{BoundLinear, BoundRing, ControlKind, Rig};
 use glam::{Quat, Vec3};
 
 /// One value per control of a rig, in [`Rig::controls`] order.
@@ -113,6 +113,7 @@ fn shares_stem(a: &str, b: &str) -> bool {
 struct Drive {
     linear: Vec<f32>,
     sphincter: f32,
+    rings: Vec<f32>,
     jaw_angle: f32,
     lids: Vec<f32>,
     tongue: Vec<f32>,
@@ -123,6 +124,7 @@ fn drive(rig: &Rig, pose: &Pose) -> Drive {
     let mut d = Drive {
         linear: vec![0.0; rig.linear.len()],
         sphincter: 0.0,
+        rings: vec![0.0; rig.rings.len()],
         jaw_angle: 0.0,
         lids: vec![0.0; rig.eyelids.len()],
         tongue: vec![0.0; rig.tongue.len()],
@@ -134,6 +136,7 @@ fn drive(rig: &Rig, pose: &Pose) -> Drive {
         match c.kind {
             ControlKind::Linear(k) => d.linear[k] = v,
             ControlKind::Sphincter => d.sphincter = v,
+            ControlKind::Ring(k) => d.rings[k] = v,
             ControlKind::Jaw => d.jaw_angle = v * rig.jaw.max_angle,
             ControlKind::Eyelid(k) => d.lids[k] = v,
             ControlKind::Tongue(k) => d.tongue[k] = v,
@@ -174,6 +177,17 @@ pub fn evaluate_direct(face: &Face, rig: &Rig, pose: &Pose) -> Vec<Vec3> {
         let unit = sphincter_unit(face, rig, &slide);
         for (acc, u) in disp.iter_mut().zip(&unit) {
             *acc += *u * d.sphincter;
+        }
+    }
+    if d.rings.iter().any(|&k| k > 0.0) {
+        let normals = face.mesh.vertex_normals(rest);
+        for (m, &k) in rig.rings.iter().zip(&d.rings) {
+            if k > 0.0 {
+                let unit = ring_unit(face, rig, &slide, &bulge, &normals, m);
+                for (acc, u) in disp.iter_mut().zip(&unit) {
+                    *acc += *u * k;
+                }
+            }
         }
     }
     for (i, p) in rest.iter().enumerate() {
@@ -270,6 +284,23 @@ fn sphincter_unit(face: &Face, rig: &Rig, slide: &Slide) -> Vec<Vec3> {
     })
 }
 
+/// A ring muscle's displacement of every vertex at unit contraction: its formula on the
+/// skin (tangent to the rest surface, `normals`), slid over the bones, with the bunching
+/// it causes.
+fn ring_unit(
+    face: &Face,
+    rig: &Rig,
+    slide: &Slide,
+    bulge: &Bulge,
+    normals: &[Vec3],
+    m: &BoundRing,
+) -> Vec<Vec3> {
+    let thickness = rig.skin_thickness * m.bunching * face.scale;
+    unit_field(face, Some((bulge, thickness)), |i, p| {
+        slide.apply(i, m.muscle.displacement(p, normals[i], 1.0))
+    })
+}
+
 /// A skin function's displacement of every vertex at unit contraction: `f` on the skin,
 /// the bunching it causes (of the tissue thickness given, face units), then the vertices
 /// that follow skin vertices.
@@ -311,6 +342,8 @@ pub struct PoseField {
     pub linear: Vec<Field>,
     /// The sphincter's field.
     pub sphincter: Field,
+    /// One field per ring muscle, as in [`Rig::rings`].
+    pub rings: Vec<Field>,
     /// One field per tongue control, as in [`Rig::tongue`].
     pub tongue: Vec<Field>,
     jaw: Turning,
@@ -331,6 +364,12 @@ impl PoseField {
             .map(|m| Field::from_dense(&linear_unit(face, rig, &slide, &bulge, m)))
             .collect();
         let sphincter = Field::from_dense(&sphincter_unit(face, rig, &slide));
+        let normals = face.mesh.vertex_normals(&face.mesh.positions);
+        let rings = rig
+            .rings
+            .iter()
+            .map(|m| Field::from_dense(&ring_unit(face, rig, &slide, &bulge, &normals, m)))
+            .collect();
         let tongue = rig
             .tongue
             .iter()
@@ -385,6 +424,7 @@ impl PoseField {
             rest: face.mesh.positions.clone(),
             linear,
             sphincter,
+            rings,
             tongue,
             jaw,
             carried,
@@ -407,7 +447,8 @@ impl PoseField {
             .linear
             .iter()
             .zip(&d.linear)
-            .chain(std::iter::once((&self.sphincter, &d.sphincter)));
+            .chain(std::iter::once((&self.sphincter, &d.sphincter)))
+            .chain(self.rings.iter().zip(&d.rings));
         for (field, &k) in muscles.chain(self.tongue.iter().zip(&d.tongue)) {
             if k == 0.0 {
                 continue;

@@ -91,10 +91,12 @@ fn prepared_face_has_the_parts_and_keeps_landmark_ids() {
     ] {
         assert!(face.parts.contains(&part), "{part:?} missing");
     }
-    // exactly the paper's 25 muscles plus the jaw, and beyond it the orbicularis oculi pair and the procerus
+    // exactly the paper's 25 muscles plus the jaw, and beyond it the procerus and the
+    // orbicularis oculi pair (ring muscles)
     assert_eq!(rig.muscle_count(), 25);
     assert_eq!(rig.linear.iter().filter(|m| !m.beyond_paper).count(), 24);
-    assert_eq!(rig.linear.iter().filter(|m| m.beyond_paper).count(), 3);
+    assert_eq!(rig.linear.iter().filter(|m| m.beyond_paper).count(), 1);
+    assert_eq!(rig.rings.len(), 2);
     assert_eq!(
         rig.controls
             .iter()
@@ -113,7 +115,7 @@ fn prepared_face_has_the_parts_and_keeps_landmark_ids() {
     ] {
         assert!(rig.control(name).is_some(), "{name}");
     }
-    // each linear muscle has a left and a right: the paper's 12 pairs and the orbicularis oculi
+    // each linear muscle has a left and a right: the paper's 12 pairs
     let lefts = rig
         .controls
         .iter()
@@ -124,7 +126,7 @@ fn prepared_face_has_the_parts_and_keeps_landmark_ids() {
         .iter()
         .filter(|c| c.name.ends_with("_right") && matches!(c.kind, ControlKind::Linear(_)))
         .count();
-    assert_eq!((lefts, rights), (13, 13));
+    assert_eq!((lefts, rights), (12, 12));
 }
 
 #[test]

@@ -169,8 +169,10 @@ pub struct Emotion {
     pub name: String,
     /// The AU string it was written with (empty when none).
     pub aus: String,
-    /// The posture at intensity 1: the AU string resolved against the FACS table, plus the
-    /// file's `muscles` added on top. [`Expressions::emotion`] scales it by the intensity.
+    /// The file's direct `muscles`, added on top of the AUs.
+    pub muscles: Posture,
+    /// The posture at intensity 1: the AU string resolved against the FACS table, plus
+    /// `muscles`. [`Expressions::emotion`] scales it by the intensity.
     pub posture: Posture,
 }
 
@@ -179,8 +181,8 @@ pub struct Emotion {
 pub struct Expressions {
     /// The action units by FACS number.
     pub aus: BTreeMap<u32, ActionUnit>,
-    /// The emotions by name; their postures were resolved against [`Expressions::aus`] as
-    /// it was when they were added.
+    /// The emotions by name; their postures are resolved against [`Expressions::aus`] (again
+    /// whenever action units are added or replaced, so a replaced AU 6 changes happiness).
     pub emotions: BTreeMap<String, Emotion>,
     /// Side-less control names that are not left/right pairs (a one-sided AU gives them half).
     pub unpaired: Vec<String>,
@@ -236,7 +238,27 @@ impl Expressions {
                 },
             );
         }
+        // the emotions already read are built on the table: resolve them again
+        let mut emotions = std::mem::take(&mut self.emotions);
+        for e in emotions.values_mut() {
+            e.posture = self.emotion_posture(&e.aus, &e.muscles).map_err(|reason| {
+                PostureError::Invalid {
+                    source_name: source.into(),
+                    what: format!("emotion.{} (built on these action units)", e.name),
+                    reason: reason.to_string(),
+                }
+            })?;
+        }
+        self.emotions = emotions;
         Ok(())
+    }
+
+    /// An emotion's posture: its AU string resolved against the current table, plus its
+    /// direct muscles.
+    fn emotion_posture(&self, aus: &str, muscles: &Posture) -> Result<Posture, Error> {
+        let mut posture = self.parse_aus(aus)?;
+        posture.add_posture(muscles);
+        Ok(posture)
     }
 
     /// Add or replace emotions; their AU strings are resolved against the current table.
@@ -244,21 +266,23 @@ impl Expressions {
         let f: EmotionFile = toml::from_str(text).map_err(|e| syntax(source, text, e))?;
         crate::datafile::check_numbers(text, source)?;
         for (name, spec) in f.emotion {
-            let mut posture =
-                self.parse_aus(&spec.aus)
-                    .map_err(|reason| PostureError::Invalid {
-                        source_name: source.into(),
-                        what: format!("emotion.{name}"),
-                        reason: reason.to_string(),
-                    })?;
+            let mut muscles = Posture::default();
             for (m, v) in spec.muscles {
-                posture.add(&m, v);
+                muscles.add(&m, v);
             }
+            let posture = self
+                .emotion_posture(&spec.aus, &muscles)
+                .map_err(|reason| PostureError::Invalid {
+                    source_name: source.into(),
+                    what: format!("emotion.{name}"),
+                    reason: reason.to_string(),
+                })?;
             self.emotions.insert(
                 name.clone(),
                 Emotion {
                     name,
                     aus: spec.aus,
+                    muscles,
                     posture,
                 },
             );

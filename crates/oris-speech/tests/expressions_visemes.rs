@@ -387,3 +387,30 @@ fn au_strings_and_user_files_are_checked() {
         .to_string()
         .contains("zygomatic_mayor"));
 }
+
+#[test]
+fn a_replaced_action_unit_changes_the_emotions_built_on_it() {
+    let mut x = Expressions::embedded();
+    let before = x.emotions["happiness"].posture.clone();
+    let at = |p: &Posture, n: &str| p.values.get(n).copied().unwrap_or(0.0);
+    // happiness is "6:0.8 12 ...": AU 6 at 0.8 gives the lower lid 0.8 x 0.5
+    assert!((at(&before, "lower_lid") - 0.4).abs() < 1e-6, "{before:?}");
+    x.add_facs(
+        "[au.6]\nname = \"cheek raiser\"\nmuscles = { orbicularis_oculi = 0.5, lower_lid = 1.0 }\n",
+        "mine.toml",
+    )
+    .unwrap();
+    let after = &x.emotions["happiness"].posture;
+    assert!((at(after, "lower_lid") - 0.8).abs() < 1e-6, "{after:?}");
+    assert!(
+        (at(after, "orbicularis_oculi") - 0.4).abs() < 1e-6,
+        "{after:?}"
+    );
+    // what AU 6 does not touch stays as it was (AU 12's zygomatic major, AU 6 took its 0.15)
+    assert!((at(after, "zygomatic_major") - (at(&before, "zygomatic_major") - 0.12)).abs() < 1e-6);
+    // an emotion without AU 6 is unchanged
+    assert_eq!(
+        x.emotions["surprise"].posture,
+        Expressions::embedded().emotions["surprise"].posture
+    );
+}

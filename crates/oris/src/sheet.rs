@@ -43,7 +43,10 @@ pub fn poses(
             for (i, c) in rig.controls.iter().enumerate() {
                 let muscle = matches!(
                     c.kind,
-                    ControlKind::Linear(_) | ControlKind::Sphincter | ControlKind::Jaw
+                    ControlKind::Linear(_)
+                        | ControlKind::Sphincter
+                        | ControlKind::Ring(_)
+                        | ControlKind::Jaw
                 );
                 if !muscle && !all {
                     continue;
@@ -55,7 +58,7 @@ pub fn poses(
                     poses.push((c.name.clone(), with(i, c.max)));
                 }
             }
-            let beyond = rig.linear.iter().filter(|m| m.beyond_paper).count();
+            let beyond = rig.linear.iter().filter(|m| m.beyond_paper).count() + rig.rings.len();
             title = if all {
                 "oris: every control at full contraction".to_string()
             } else if beyond > 0 {

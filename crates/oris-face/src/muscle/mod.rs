@@ -7,9 +7,11 @@
 //! function may touch (skin, lip side) is decided by the caller through [`LipSide`].
 
 pub mod linear;
+pub mod ring;
 pub mod sphincter;
 
 pub use linear::LinearMuscle;
+pub use ring::RingMuscle;
 pub use sphincter::Sphincter;
 
 use serde::Deserialize;

@@ -7,6 +7,7 @@
 //! has its binder, which checks its parameters first; the controls keep the file's order.
 //! It must not know how a pose is evaluated, phonemes or files on disk.
 
+use super::ring::BoundRing;
 use super::spec::{is_left, mirror_name};
 use super::{
     BoneSpec, EyelidSpec, GazeSpec, JawSpec, LinearSpec, PointSpec, RigError, RigSpec,
@@ -27,6 +28,8 @@ pub enum ControlKind {
     Linear(usize),
     /// The sphincter, [`Rig::sphincter`].
     Sphincter,
+    /// A ring muscle: its index in [`Rig::rings`].
+    Ring(usize),
     /// The jaw's rotation, [`Rig::jaw`].
     Jaw,
     /// An eyelid: its index in [`Rig::eyelids`].
@@ -73,12 +76,14 @@ pub struct BoundLinear {
 #[derive(Clone, Debug)]
 pub struct Rig {
     /// Every control in file order: the linear muscles (each mirror after its left side),
-    /// the sphincter, the jaw, the eyelids, the tongue, then `gaze_yaw` and `gaze_pitch`.
+    /// the sphincter, the ring muscles, the jaw, the eyelids, the tongue, then `gaze_yaw` and `gaze_pitch`.
     pub controls: Vec<Control>,
     /// The linear muscles.
     pub linear: Vec<BoundLinear>,
     /// The orbicularis oris.
     pub sphincter: Sphincter,
+    /// The ring muscles (beyond the paper: the orbital orbicularis oculi).
+    pub rings: Vec<BoundRing>,
     /// The jaw.
     pub jaw: Jaw,
     /// The eyelids.
@@ -127,6 +132,7 @@ impl RigSpec {
         };
         let linear = b.linear(&self.linear)?;
         let sphincter = b.sphincter(&self.sphincter)?;
+        let rings = b.rings(&self.ring)?;
         let jaw = b.jaw(&self.jaw)?;
         let eyelids = b.eyelids(&self.eyelid)?;
         let tongue = b.tongue(&self.tongue)?;
@@ -147,6 +153,7 @@ impl RigSpec {
             controls: b.controls,
             linear,
             sphincter,
+            rings,
             jaw,
             eyelids,
             tongue,
@@ -192,10 +199,10 @@ impl PointSpec {
 
 /// Binds one rig file to one face: the face, the file's name for errors, and the controls
 /// bound so far.
-struct Binder<'a> {
-    face: &'a Face,
-    source_name: &'a str,
-    controls: Vec<Control>,
+pub(super) struct Binder<'a> {
+    pub(super) face: &'a Face,
+    pub(super) source_name: &'a str,
+    pub(super) controls: Vec<Control>,
 }
 
 /// A linear muscle's side: its name, attachment and insertion.
@@ -203,7 +210,7 @@ type LinearSide = (String, PointSpec, PointSpec);
 
 impl Binder<'_> {
     /// The error for entry `what` of this file.
-    fn invalid(&self, what: &str, reason: String) -> RigError {
+    pub(super) fn invalid(&self, what: &str, reason: String) -> RigError {
         RigError::Invalid {
             source_name: self.source_name.to_string(),
             what: what.to_string(),
@@ -212,7 +219,7 @@ impl Binder<'_> {
     }
 
     /// Checks that `field` of entry `what` is a positive finite number.
-    fn positive(&self, what: &str, field: &str, v: f32) -> Result<(), RigError> {
+    pub(super) fn positive(&self, what: &str, field: &str, v: f32) -> Result<(), RigError> {
         if v.is_finite() && v > 0.0 {
             Ok(())
         } else {
@@ -224,13 +231,13 @@ impl Binder<'_> {
     }
 
     /// Resolves point `which` (attachment, centre, pivot...) of entry `what` on the face.
-    fn point(&self, what: &str, which: &str, p: &PointSpec) -> Result<Vec3, RigError> {
+    pub(super) fn point(&self, what: &str, which: &str, p: &PointSpec) -> Result<Vec3, RigError> {
         p.resolve(self.face)
             .map_err(|r| self.invalid(what, format!("{which}: {r}")))
     }
 
     /// Adds a control, refusing a name already taken.
-    fn push(&mut self, c: Control) -> Result<(), RigError> {
+    pub(super) fn push(&mut self, c: Control) -> Result<(), RigError> {
         if self.controls.iter().any(|o| o.name == c.name) {
             return Err(self.invalid(&c.name, "defined twice".into()));
         }

@@ -13,13 +13,15 @@
 //! [`Face`]: crate::face::Face
 
 mod bound;
+mod ring;
 pub(crate) mod spec;
 
 pub use crate::datafile::{toml_message, DataFileError as RigError};
 pub use bound::{BoundLinear, Control, ControlKind, Rig};
+pub use ring::BoundRing;
 pub use spec::{
     BoneSpec, EyelidSpec, FoldPattern, FoldRadius, FoldSpec, GazeSpec, JawSpec, LinearSpec,
-    PointSpec, RigSpec, SphincterSpec, TongueSpec,
+    PointSpec, RigSpec, RingSpec, SphincterSpec, TongueSpec,
 };
 
 /// The default face's rig file (`assets/rigs/default.toml`), embedded.

@@ -100,6 +100,41 @@ pub struct SphincterSpec {
     pub does: String,
 }
 
+/// A ring muscle (`[[ring]]`, beyond the paper): a sheet of circular fibres around an
+/// opening that draws the skin toward its centre and squeezes it around it (the orbital
+/// orbicularis oculi; see `crate::muscle::ring`).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RingSpec {
+    /// The control's name; a symmetric entry's ends in `_left`.
+    pub name: String,
+    /// Written for the subject's left side; the right-side mirror is made too.
+    #[serde(default)]
+    pub symmetric: bool,
+    /// The centre the fibres circle.
+    pub centre: PointSpec,
+    /// Semi-axes of the ellipsoid of effect (across, up, depth), reference cm.
+    pub semi_axes: [f32; 3],
+    /// Semi-axes of the opening that does not move (across, up), reference cm.
+    pub shield_axes: [f32; 2],
+    /// Width of the smooth ramp beyond the shield, as a fraction of its size.
+    pub shield_ramp: f32,
+    /// Pull toward the centre at full contraction, reference cm.
+    pub max_displacement: f32,
+    /// The pull above the centre relative to below it, 0..1 (1 when absent).
+    #[serde(default = "one")]
+    pub upper_weight: f32,
+    /// Largest contraction, in (0, 1], when postures are summed (1 by default).
+    #[serde(default = "one")]
+    pub clamp: f32,
+    /// How much the skin it squeezes bunches, a factor on `[skin]`'s thickness (1 by
+    /// default; 0 for none).
+    #[serde(default = "one")]
+    pub bunching: f32,
+    /// What the muscle does, in words.
+    pub does: String,
+}
+
 /// The jaw (`[jaw]`, Edge & Maddock 2.1.4): the mandible turning about the axis through the
 /// jaw joints.
 #[derive(Clone, Debug, Deserialize)]
@@ -212,6 +247,9 @@ pub struct RigSpec {
     pub linear: Vec<LinearSpec>,
     /// The orbicularis oris.
     pub sphincter: SphincterSpec,
+    /// The ring muscles (none when absent).
+    #[serde(default)]
+    pub ring: Vec<RingSpec>,
     /// The jaw.
     pub jaw: JawSpec,
     /// The eyelids (none when absent).
