@@ -50,12 +50,12 @@ type Reading = (BTreeMap<String, f64>, BTreeMap<String, u64>);
 
 /// Renders each posture (front on, 512 x 512) and reads them with `classifier` (a program
 /// and its leading arguments; it gets the PNG paths and prints one JSON line per image).
-fn read(classifier: &[PathBuf], postures: &[&str]) -> BTreeMap<String, Reading> {
+fn read(classifier: &[PathBuf], postures: &[&str], view: &str) -> BTreeMap<String, Reading> {
     let dir = tempfile::tempdir().unwrap();
     let mut files = vec![];
     for p in postures {
         let file = dir.path().join(format!("{p}.png"));
-        let mut args = vec!["pose", "--size", "512x512", "-o"];
+        let mut args = vec!["pose", "--size", "512x512", "--view", view, "-o"];
         let f = file.display().to_string();
         args.push(&f);
         if *p != "neutral" {
@@ -158,7 +158,7 @@ fn every_emotion_at_full_intensity_reads_as_itself_to_a_classifier_trained_on_ph
         PathBuf::from("node"),
         repo("tools/expression-check/classify.js"),
     ];
-    let got = read(&face_api, &postures);
+    let got = read(&face_api, &postures, "front");
     assert_reads_as(&got, &want, 0.45);
     // disgust: a negative expression, not neutral, happy or surprised
     let (mean, _) = &got["disgust"];
@@ -201,7 +201,7 @@ fn the_emotions_two_classifiers_agree_on_read_as_themselves_to_the_second() {
     let mut postures: Vec<&str> = want.iter().map(|w| w.0).collect();
     postures.push("fear");
     let fer = [python, repo("tools/expression-check/fer/classify.py")];
-    let got = read(&fer, &postures);
+    let got = read(&fer, &postures, "front");
     assert_reads_as(&got, &want, 0.4);
     let report = report(&got);
     // fear: read as fear or as surprise, and more fear than a smile
@@ -215,4 +215,38 @@ fn the_emotions_two_classifiers_agree_on_read_as_themselves_to_the_second() {
         mean["fear"] + mean["surprise"] >= 2.0 * mean["happy"],
         "fear {mean:?}"
     );
+}
+
+#[test]
+fn seen_from_three_quarters_the_emotions_both_classifiers_agree_on_read_as_themselves() {
+    if !classifier() {
+        return;
+    }
+    let Some(python) = second_classifier() else {
+        return;
+    };
+    // both classifiers read these four as themselves from the front; turned 35 degrees they
+    // must still (fear, sadness and disgust are weaker there: docs/expressions.md)
+    let postures = ["neutral", "happiness", "anger", "surprise"];
+    let face_api = [
+        PathBuf::from("node"),
+        repo("tools/expression-check/classify.js"),
+    ];
+    let got = read(&face_api, &postures, "three-quarter");
+    let want = [
+        ("neutral", "neutral"),
+        ("happiness", "happy"),
+        ("anger", "angry"),
+        ("surprise", "surprised"),
+    ];
+    assert_reads_as(&got, &want, 0.45);
+    let fer = [python, repo("tools/expression-check/fer/classify.py")];
+    let got = read(&fer, &postures, "three-quarter");
+    let want = [
+        ("neutral", "neutral"),
+        ("happiness", "happy"),
+        ("anger", "angry"),
+        ("surprise", "surprise"),
+    ];
+    assert_reads_as(&got, &want, 0.4);
 }

@@ -123,13 +123,13 @@ fn curves_in_every_mode_and_blend_are_pinned() {
     check(
         &got,
         &[
-            ("bobby coarticulated", "a430998f1cb4fa69 b2edea7149ac6dc6"),
+            ("bobby coarticulated", "526b9df5099a8cbf 02ccc5f3685ebd62"),
             ("bobby linear", "12fad3df46960c12 a979645e72dfb7c3"),
             ("bobby dynamic", "dd0dea5659d4ad0e fafcba1f5f7c57ab"),
             ("bobby weighted", "78780dd28ac9f09b 8fe2815df966493c"),
             ("mary", "8f4a60fc8f90d82c"),
             ("librivox-0870", "23a4d25de844d352"),
-            ("demo", "286c5a2c15e665f5"),
+            ("demo", "038ea4dac43f6e95"),
         ],
     );
 }
@@ -191,7 +191,7 @@ fn video_frames_png_frames_and_the_plot_are_pinned() {
     check(
         &got,
         &[
-            ("yuv stream", "867fa9e829d99637"),
+            ("yuv stream", "0e5805c7493dc937"),
             ("plot", "0baefd7dd29b7d44"),
             ("png frames", "3f7f25e1f2a5529b"),
         ],

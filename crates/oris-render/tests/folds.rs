@@ -166,6 +166,54 @@ fn the_frown_folds_across_and_the_raised_brow_along() {
     assert!(cols > 2.0 * rows && cols > 100.0, "{rows} {cols}");
 }
 
+#[test]
+fn the_cheek_raiser_folds_crows_feet_beside_the_eye_and_a_smile_alone_does_not() {
+    let s = setup();
+    let (w, h) = (800, 800);
+    let cam = Camera::preset(View::Front, s.face.skin_bounds, 1.0);
+    let folded = with_folds(&s, w, h);
+    let plain = RenderOptions::new(w, h);
+    // 8 mm out from the left eye's outer corner, where the crow's feet fan out
+    let corner = s.face.landmark_position("eye_outer_corner_left").unwrap();
+    let c = cam
+        .project(corner + Vec3::new(0.8, 0.0, -0.3) * s.face.scale, w, h)
+        .unwrap();
+    let lum = |img: &RgbImage, x: i32, y: i32| {
+        let p = img.get_pixel(x as u32, y as u32).0;
+        0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64
+    };
+    // pixels the folds change in a 40 x 40 window there, and the change between
+    // neighbours along rows and down columns (the smooth face taken away)
+    let folds_at = |pose: &[(&str, f32)]| -> (usize, f64, f64) {
+        let p = posed(&s, pose);
+        let a = render(&s.face.mesh, &p, &cam, &folded);
+        let b = render(&s.face.mesh, &p, &cam, &plain);
+        let (mut n, mut rows, mut cols) = (0, 0.0, 0.0);
+        for dy in -20..20 {
+            for dx in -20..20 {
+                let (x, y) = (c.x as i32 + dx, c.y as i32 + dy);
+                if (lum(&a, x, y) - lum(&b, x, y)).abs() >= 1.0 {
+                    n += 1;
+                }
+                let d = |i: &RgbImage, x2, y2| lum(i, x2, y2) - lum(i, x, y);
+                rows += (d(&a, x + 1, y) - d(&b, x + 1, y)).abs();
+                cols += (d(&a, x, y + 1) - d(&b, x, y + 1)).abs();
+            }
+        }
+        (n, rows, cols)
+    };
+    let (n, rows, cols) = folds_at(&[("orbicularis_oculi_left", 1.0)]);
+    eprintln!("cheek raiser beside the eye: {n} pixels fold, along rows {rows:.0}, down columns {cols:.0}");
+    // the creases fan out sideways from the corner, so they change the shading more down
+    // a column than along a row
+    assert!(n > 200, "{n}");
+    assert!(cols > 1.5 * rows, "{rows} {cols}");
+    // the smile's lip corner puller alone (no AU6) leaves the eye's corner smooth: the
+    // Duchenne smile's marker
+    let (n, _, _) = folds_at(&[("zygomatic_major_left", 1.0)]);
+    assert!(n < 20, "the smile alone folds {n} pixels beside the eye");
+}
+
 /// As the renderer's other bounds (tests/fast_path.rs): the folds are shaded alike by one
 /// sample a pixel with edge-adaptive coverage and by full supersampling.
 #[test]

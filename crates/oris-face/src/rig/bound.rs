@@ -76,7 +76,7 @@ pub struct BoundLinear {
 #[derive(Clone, Debug)]
 pub struct Rig {
     /// Every control in file order: the linear muscles (each mirror after its left side),
-    /// the sphincter, the ring muscles, the jaw, the eyelids, the tongue, then `gaze_yaw` and `gaze_pitch`.
+    /// the ring muscles, the sphincter, the jaw, the eyelids, the tongue, then `gaze_yaw` and `gaze_pitch`.
     pub controls: Vec<Control>,
     /// The linear muscles.
     pub linear: Vec<BoundLinear>,
@@ -131,8 +131,10 @@ impl RigSpec {
             controls: Vec::new(),
         };
         let linear = b.linear(&self.linear)?;
-        let sphincter = b.sphincter(&self.sphincter)?;
+        // the rings before the sphincter: the orbicularis oculi keeps its place among the
+        // controls (it was the last pair of linear muscles), so curve columns stay put
         let rings = b.rings(&self.ring)?;
+        let sphincter = b.sphincter(&self.sphincter)?;
         let jaw = b.jaw(&self.jaw)?;
         let eyelids = b.eyelids(&self.eyelid)?;
         let tongue = b.tongue(&self.tongue)?;
