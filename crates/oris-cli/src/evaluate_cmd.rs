@@ -15,17 +15,35 @@ pub struct EvaluateArgs {
 
 #[derive(Subcommand)]
 pub enum What {
-    /// Render the test utterances, the answer key and a response sheet into a directory.
+    /// Render the test's stimuli, the answer key and a response sheet into a directory:
+    /// the paper's viseme test (videos), or an emotion recognition test (stills).
     Stimuli {
         #[arg(short, long, default_value = "stimuli")]
         output: PathBuf,
+        /// visemes (the paper's Table 2 classes, as videos) or emotions (every emotion as a
+        /// still, optionally beside a photograph).
+        #[arg(long, default_value = "visemes", value_parser = ["visemes", "emotions"])]
+        test: String,
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// Repetitions of each class.
+        /// Repetitions of each class (per view for emotions).
         #[arg(long, default_value_t = 2)]
         repeats: usize,
         #[arg(long, default_value = "640x480", value_parser = crate::character_args::parse_size)]
         size: (u32, u32),
+        /// Emotions: their intensity, 0..1.
+        #[arg(long, default_value_t = 1.0)]
+        intensity: f32,
+        /// Emotions: the views, comma-separated (front, three-quarter, profile).
+        #[arg(long, default_value = "front")]
+        views: String,
+        /// Emotions: a folder of photographs named after the emotions (happiness.jpg, ...);
+        /// each still of an emotion with one is shown beside a photograph, matching on even
+        /// repeats and another emotion's on odd ones.
+        #[arg(long, value_name = "DIR")]
+        photos: Option<PathBuf>,
+        #[command(flatten)]
+        library: LibraryArgs,
         #[command(flatten)]
         face: FaceArgs,
     },
@@ -61,12 +79,36 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
     match a.what {
         What::Stimuli {
             output,
+            test,
             seed,
             repeats,
             size,
+            intensity,
+            views,
+            photos,
+            library,
             face,
         } => {
-            let character = crate::character_args::load(&face, &LibraryArgs::default())?;
+            let character = crate::character_args::load(&face, &library)?;
+            if test == "emotions" {
+                let views = views
+                    .split(',')
+                    .map(|v| crate::character_args::parse_view(v.trim()))
+                    .collect::<Result<Vec<_>>>()?;
+                let t = oris::evaluate_emotions::EmotionTest {
+                    intensity,
+                    views,
+                    repeats,
+                    seed,
+                    size,
+                    photos,
+                };
+                let (count, classes) =
+                    oris::evaluate_emotions::emotion_stimuli(&character, &output, &t)?;
+                let d = output.display();
+                outln!("{count} stills in {d}; answer with one of: {}\nsee {d}/instructions.txt, fill in responses.csv, then: oris evaluate score --key {d}/key.csv --responses {d}/responses.csv", classes.join(", "));
+                return Ok(());
+            }
             let settings = VideoSettings {
                 width: size.0,
                 height: size.1,
@@ -114,5 +156,8 @@ fn report(m: Confusion, stem: &std::path::Path) -> Result<()> {
         "recognised: {}  (wrote {stem}.csv, {stem}.svg)",
         m.recognised()
     );
+    for line in m.same_answers() {
+        outln!("{line}");
+    }
     Ok(())
 }

@@ -94,17 +94,22 @@ pub fn stimuli(
     settings: &VideoSettings,
     cancel: Option<&std::sync::atomic::AtomicBool>,
 ) -> Result<Stimuli> {
+    all_or_nothing(folder, |written| {
+        write_stimuli(character, folder, seed, repeats, settings, cancel, written)
+    })
+}
+
+/// Run `write` (which lists every file it writes) into `folder`: on an error what it wrote
+/// goes, and the folder too if this made it. The folder is created first.
+pub(crate) fn all_or_nothing<T>(
+    folder: &Path,
+    write: impl FnOnce(&mut Vec<PathBuf>) -> Result<T>,
+) -> Result<T> {
     let existed = folder.exists();
     let mut written: Vec<PathBuf> = Vec::new();
-    let result = write_stimuli(
-        character,
-        folder,
-        seed,
-        repeats,
-        settings,
-        cancel,
-        &mut written,
-    );
+    let result = std::fs::create_dir_all(folder)
+        .map_err(|e| Error::input(format!("{}: cannot create: {e}", folder.display())))
+        .and_then(|_| write(&mut written));
     if result.is_err() {
         // all or nothing: what this run wrote goes, and the folder if it made it
         for p in &written {
@@ -142,8 +147,6 @@ fn write_stimuli(
         let j = (rng.uniform() * (i + 1) as f64) as usize;
         order.swap(i, j.min(i));
     }
-    std::fs::create_dir_all(folder)
-        .map_err(|e| Error::input(format!("{}: cannot create: {e}", folder.display())))?;
     let mut key = String::from("stimulus,class,phoneme,example\n");
     let mut job = VideoJob::new(character, settings);
     if let Some(flag) = cancel {
@@ -181,54 +184,124 @@ fn write_stimuli(
 
 use crate::character::read;
 
-/// The confusion matrix of people's answers: `key` (stimulus,class) and `responses`
-/// (subject,stimulus,answer; unanswered rows are skipped).
+/// The confusion matrix of people's answers: `key` (stimulus,class...) and `responses`
+/// (subject,stimulus,answer[,same]; unanswered rows are skipped). The classes are those of
+/// `classes.txt` beside the key when there is one (the emotion test,
+/// [`crate::evaluate_emotions`]), else the paper's Table 2 (a..h). Where the key names a
+/// photograph (its fifth column) and the subject answered `same` (yes or no), the answers
+/// are tallied per emotion shown, for matching and for different photographs.
 pub fn score(key: &Path, responses: &Path) -> Result<Confusion> {
-    let t2 = table2();
-    let classes: Vec<String> = t2.class.keys().cloned().collect();
-    let mut truth: BTreeMap<String, String> = BTreeMap::new();
+    let listed = key.with_file_name("classes.txt");
+    let (classes, what, expected): (Vec<String>, String, String) = if listed.is_file() {
+        let classes: Vec<String> = read(&listed)?
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .map(str::to_string)
+            .collect();
+        if classes.len() < 2 {
+            return Err(Error::input(format!(
+                "{}: needs at least two classes, one a line",
+                listed.display()
+            )));
+        }
+        let expected = format!("one of {} (from {})", classes.join(", "), listed.display());
+        (classes, "emotion test".into(), expected)
+    } else {
+        let classes: Vec<String> = table2().class.keys().cloned().collect();
+        (classes, "perceptual test".into(), "a class a..h".into())
+    };
+    let mut truth: BTreeMap<String, (String, Option<String>)> = BTreeMap::new();
     for (i, line) in read(key)?.lines().enumerate().skip(1) {
         let f: Vec<&str> = line.split(',').map(str::trim).collect();
         if f.len() < 2 || !classes.iter().any(|c| c == f[1]) {
             return Err(Error::input(format!(
-                "{}:{}: expected stimulus,class with a class a..h",
+                "{}:{}: expected stimulus,class with {expected}",
                 key.display(),
                 i + 1
             )));
         }
-        truth.insert(f[0].to_string(), f[1].to_string());
+        let photo = f.get(4).filter(|p| !p.is_empty()).map(|p| p.to_string());
+        if let Some(p) = &photo {
+            if !classes.contains(p) {
+                return Err(Error::input(format!(
+                    "{}:{}: the photograph's class '{p}' is not {expected}",
+                    key.display(),
+                    i + 1
+                )));
+            }
+        }
+        truth.insert(f[0].to_string(), (f[1].to_string(), photo));
     }
     let mut counts = vec![vec![0usize; classes.len()]; classes.len()];
+    let mut same = vec![SameAnswers::default(); classes.len()];
     for (i, line) in read(responses)?.lines().enumerate().skip(1) {
         let f: Vec<&str> = line.split(',').map(str::trim).collect();
-        if f.len() < 3 || f[2].is_empty() {
-            continue; // not answered
-        }
-        let shown = truth.get(f[1]).ok_or_else(|| {
-            Error::input(format!(
-                "{}:{}: stimulus '{}' is not in the key",
-                responses.display(),
-                i + 1,
-                f[1]
-            ))
-        })?;
-        let answer = f[2].trim_end_matches(')').to_ascii_lowercase();
-        let col = classes.iter().position(|c| *c == answer).ok_or_else(|| {
-            Error::input(format!(
-                "{}:{}: answer '{}' is not a class a..h",
-                responses.display(),
-                i + 1,
-                f[2]
-            ))
-        })?;
+        let at = |what: &str| format!("{}:{}: {what}", responses.display(), i + 1);
+        let Some((shown, photo)) = f.get(1).and_then(|s| truth.get(*s)) else {
+            if f.iter().skip(2).any(|a| !a.is_empty()) {
+                return Err(Error::input(at(&format!(
+                    "stimulus '{}' is not in the key",
+                    f[1]
+                ))));
+            }
+            continue;
+        };
         let row = classes.iter().position(|c| c == shown).unwrap();
-        counts[row][col] += 1;
+        if let Some(answer) = f.get(2).filter(|a| !a.is_empty()) {
+            let answer = answer.trim_end_matches(')').to_ascii_lowercase();
+            let col = classes
+                .iter()
+                .position(|c| *c == answer)
+                .ok_or_else(|| Error::input(at(&format!("answer '{}' is not {expected}", f[2]))))?;
+            counts[row][col] += 1;
+        }
+        if let Some(said) = f.get(3).filter(|a| !a.is_empty()) {
+            let Some(photo) = photo else {
+                return Err(Error::input(at(&format!(
+                    "'same' answered for {}, which has no photograph",
+                    f[1]
+                ))));
+            };
+            let yes = match said.to_ascii_lowercase().as_str() {
+                "yes" | "y" => true,
+                "no" | "n" => false,
+                other => {
+                    return Err(Error::input(at(&format!(
+                        "same must be yes or no, found '{other}'"
+                    ))))
+                }
+            };
+            let tally = &mut same[row];
+            if photo == shown {
+                tally.matching += 1;
+                tally.matching_yes += yes as usize;
+            } else {
+                tally.different += 1;
+                tally.different_yes += yes as usize;
+            }
+        }
     }
     Ok(Confusion {
         classes,
         counts,
-        what: "perceptual test".into(),
+        what,
+        same,
     })
+}
+
+/// How often people said a photograph showed the same expression as the render, for one
+/// emotion shown: with the photograph of that emotion, and with another's.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SameAnswers {
+    /// Answers beside the matching photograph...
+    pub matching: usize,
+    /// ...of which "yes".
+    pub matching_yes: usize,
+    /// Answers beside another emotion's photograph...
+    pub different: usize,
+    /// ...of which "yes".
+    pub different_yes: usize,
 }
 
 /// The confusion matrix of a model observer: the measured mouth (lip opening, width,
@@ -309,10 +382,12 @@ pub fn model_observer(
             counts[ci][best.0] += 1;
         }
     }
+    let classes_len = classes.len();
     Ok(Confusion {
         classes,
         counts,
         what: format!("model observer, noise {noise} sd"),
+        same: vec![SameAnswers::default(); classes_len],
     })
 }
 
@@ -325,6 +400,9 @@ pub struct Confusion {
     pub counts: Vec<Vec<usize>>,
     /// Whose answers (for the plot's title).
     pub what: String,
+    /// Per class shown, the "same expression?" answers beside photographs (all zero when
+    /// none were asked).
+    pub same: Vec<SameAnswers>,
 }
 
 impl Confusion {
@@ -395,5 +473,21 @@ impl Confusion {
             .map(|(i, (c, row))| format!("{c} {:.0}%", row[i]))
             .collect();
         correct.join(", ")
+    }
+
+    /// The "same expression?" answers per class shown, where any were given: "happiness:
+    /// same for 9 of 10 matching photographs, 1 of 10 different".
+    pub fn same_answers(&self) -> Vec<String> {
+        self.classes
+            .iter()
+            .zip(&self.same)
+            .filter(|(_, s)| s.matching + s.different > 0)
+            .map(|(c, s)| {
+                format!(
+                    "{c}: same for {} of {} matching photographs, {} of {} different",
+                    s.matching_yes, s.matching, s.different_yes, s.different
+                )
+            })
+            .collect()
     }
 }

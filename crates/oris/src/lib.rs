@@ -66,6 +66,7 @@ pub mod curves;
 mod error;
 pub mod espeak;
 pub mod evaluate;
+pub mod evaluate_emotions;
 pub mod export;
 mod marks;
 pub mod measure;
