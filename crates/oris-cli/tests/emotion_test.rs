@@ -3,22 +3,12 @@
 //! numbers: what is written, that it repeats itself, the photographs' pairing, the scores.
 
 mod common;
+use common::{oris, stderr};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn oris(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_oris"))
-        .args(args)
-        .output()
-        .expect("run oris")
-}
+use std::process::Output;
 
 fn tmp(name: &str) -> PathBuf {
     common::scratch("emotion_test", name)
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// key.csv's rows: stimulus, class, intensity, view, photo.
@@ -279,18 +269,21 @@ fn a_photograph_folder_without_photographs_of_the_emotions_is_refused_and_nothin
     std::fs::create_dir_all(&photos).unwrap();
     std::fs::write(photos.join("joy.png"), "x").unwrap();
     std::fs::write(photos.join("anger.png"), "not a png").unwrap();
-    let o = oris(&[
-        "evaluate",
-        "stimuli",
-        "--test",
-        "emotions",
-        "--size",
-        "80x60",
-        "--photos",
-        photos.to_str().unwrap(),
-        "-o",
-        dir.to_str().unwrap(),
-    ]);
+    let run = || {
+        oris(&[
+            "evaluate",
+            "stimuli",
+            "--test",
+            "emotions",
+            "--size",
+            "80x60",
+            "--photos",
+            photos.to_str().unwrap(),
+            "-o",
+            dir.to_str().unwrap(),
+        ])
+    };
+    let o = run();
     assert_eq!(o.status.code(), Some(2));
     assert!(
         stderr(&o).contains("anger.png: not a PNG or JPEG photograph"),
@@ -299,18 +292,7 @@ fn a_photograph_folder_without_photographs_of_the_emotions_is_refused_and_nothin
     );
     assert!(!dir.exists(), "the folder was left behind");
     std::fs::remove_file(photos.join("anger.png")).unwrap();
-    let o = oris(&[
-        "evaluate",
-        "stimuli",
-        "--test",
-        "emotions",
-        "--size",
-        "80x60",
-        "--photos",
-        photos.to_str().unwrap(),
-        "-o",
-        dir.to_str().unwrap(),
-    ]);
+    let o = run();
     assert_eq!(o.status.code(), Some(2));
     assert!(
         stderr(&o).contains("found photographs for 0 of the emotions"),

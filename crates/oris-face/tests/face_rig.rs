@@ -5,17 +5,8 @@ use oris_face::face::Part;
 use oris_face::rig::{ControlKind, RigSpec, DEFAULT_RIG};
 use oris_face::{pose::evaluate_direct, Face, Pose, PoseField, Rig};
 use oris_mesh::Material;
-use std::sync::OnceLock;
-
-fn setup() -> &'static (Face, Rig, PoseField) {
-    static S: OnceLock<(Face, Rig, PoseField)> = OnceLock::new();
-    S.get_or_init(|| {
-        let face = Face::canonical();
-        let rig = Rig::default_for(&face);
-        let field = PoseField::new(&face, &rig);
-        (face, rig, field)
-    })
-}
+mod common;
+use common::setup;
 
 fn pose(rig: &Rig, items: &[(&str, f32)]) -> Pose {
     let mut p = Pose::neutral(rig);

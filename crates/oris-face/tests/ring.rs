@@ -5,18 +5,9 @@
 use glam::Vec3;
 use oris_face::face::Part;
 use oris_face::rig::{RigSpec, DEFAULT_RIG};
-use oris_face::{pose::evaluate_direct, Face, Pose, PoseField, Rig};
-use std::sync::OnceLock;
-
-fn setup() -> &'static (Face, Rig, PoseField) {
-    static S: OnceLock<(Face, Rig, PoseField)> = OnceLock::new();
-    S.get_or_init(|| {
-        let face = Face::canonical();
-        let rig = Rig::default_for(&face);
-        let field = PoseField::new(&face, &rig);
-        (face, rig, field)
-    })
-}
+use oris_face::{pose::evaluate_direct, Pose};
+mod common;
+use common::setup;
 
 fn evaluate(items: &[(&str, f32)]) -> Vec<Vec3> {
     let (_, rig, field) = setup();

@@ -36,3 +36,18 @@ pub fn wav_header(rate: u32, format: u16, bits: u16, data: u32) -> Vec<u8> {
     b.extend_from_slice(&data.to_le_bytes());
     b
 }
+
+/// Run the `oris` binary with `args`.
+#[allow(dead_code)] // not every test file uses it yet
+pub fn oris(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_oris"))
+        .args(args)
+        .output()
+        .expect("run oris")
+}
+
+/// A finished command's standard error, as text.
+#[allow(dead_code)]
+pub fn stderr(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}

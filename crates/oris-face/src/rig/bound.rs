@@ -238,6 +238,19 @@ impl Binder<'_> {
             .map_err(|r| self.invalid(what, format!("{which}: {r}")))
     }
 
+    /// Refuses a symmetric entry whose name is not its left side's.
+    pub(super) fn written_for_the_left(&self, name: &str) -> Result<(), RigError> {
+        if is_left(name) {
+            Ok(())
+        } else {
+            Err(self.invalid(
+                name,
+                "a symmetric muscle is written for the left side: its name must end in _left"
+                    .into(),
+            ))
+        }
+    }
+
     /// Adds a control, refusing a name already taken.
     pub(super) fn push(&mut self, c: Control) -> Result<(), RigError> {
         if self.controls.iter().any(|o| o.name == c.name) {
@@ -275,13 +288,7 @@ impl Binder<'_> {
             spec.insertion.clone(),
         )];
         if spec.symmetric {
-            if !is_left(&spec.name) {
-                return Err(self.invalid(
-                    &spec.name,
-                    "a symmetric muscle is written for the left side: its name must end in _left"
-                        .into(),
-                ));
-            }
+            self.written_for_the_left(&spec.name)?;
             sides.push((
                 mirror_name(&spec.name),
                 spec.attachment.mirrored(),

@@ -6,7 +6,7 @@
 //! a pose is evaluated.
 
 use super::bound::{Binder, Control, ControlKind};
-use super::spec::{is_left, mirror_name, RingSpec};
+use super::spec::{mirror_name, RingSpec};
 use super::RigError;
 use crate::muscle::RingMuscle;
 use glam::Vec3;
@@ -28,13 +28,7 @@ impl Binder<'_> {
             self.check_ring(spec)?;
             let mut sides = vec![(spec.name.clone(), spec.centre.clone())];
             if spec.symmetric {
-                if !is_left(&spec.name) {
-                    return Err(self.invalid(
-                        &spec.name,
-                        "a symmetric muscle is written for the left side: its name must end in _left"
-                            .into(),
-                    ));
-                }
+                self.written_for_the_left(&spec.name)?;
                 sides.push((mirror_name(&spec.name), spec.centre.mirrored()));
             }
             for (name, centre) in sides {
