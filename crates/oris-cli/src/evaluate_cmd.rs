@@ -31,12 +31,13 @@ pub enum What {
         repeats: usize,
         #[arg(long, default_value = "640x480", value_parser = crate::character_args::parse_size)]
         size: (u32, u32),
-        /// Emotions: their intensity, 0..1.
-        #[arg(long, default_value_t = 1.0)]
-        intensity: f32,
-        /// Emotions: the views, comma-separated (front, three-quarter, profile).
-        #[arg(long, default_value = "front")]
-        views: String,
+        /// Emotions: their intensity, 0..1 [default: 1].
+        #[arg(long)]
+        intensity: Option<f32>,
+        /// Emotions: the views, comma-separated (front, three-quarter, profile) [default:
+        /// front].
+        #[arg(long)]
+        views: Option<String>,
         /// Emotions: a folder of photographs named after the emotions (happiness.jpg, ...);
         /// each still of an emotion with one is shown beside a photograph, matching on even
         /// repeats and another emotion's on odd ones.
@@ -90,8 +91,16 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
             face,
         } => {
             let character = crate::character_args::load(&face, &library)?;
+            if test != "emotions" && (intensity.is_some() || views.is_some() || photos.is_some()) {
+                return Err(crate::input_error(
+                    "--intensity, --views and --photos are for --test emotions",
+                ));
+            }
             if test == "emotions" {
+                let intensity = intensity.unwrap_or(1.0);
                 let views = views
+                    .as_deref()
+                    .unwrap_or("front")
                     .split(',')
                     .map(|v| crate::character_args::parse_view(v.trim()))
                     .collect::<Result<Vec<_>>>()?;

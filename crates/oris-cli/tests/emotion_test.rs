@@ -291,6 +291,22 @@ fn a_photograph_folder_without_photographs_of_the_emotions_is_refused_and_nothin
         stderr(&o)
     );
     assert!(!dir.exists(), "the folder was left behind");
+    // the viseme test takes no photographs
+    let o = oris(&[
+        "evaluate",
+        "stimuli",
+        "--photos",
+        photos.to_str().unwrap(),
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("are for --test emotions"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.exists());
     std::fs::remove_file(photos.join("anger.png")).unwrap();
     let o = run();
     assert_eq!(o.status.code(), Some(2));
