@@ -36,6 +36,11 @@ pub struct Options {
     /// The loudness (0 = the recording's 10th percentile of c0, 1 = its 90th) above which
     /// silence costs [`Options::silence_loudness_cost`] per unit.
     pub silence_loudness_floor: f32,
+    /// How far each feature's spread over the recording is moved toward the acoustic
+    /// model's ([`crate::spread`]): 0 leaves the features as the front end made them, 1
+    /// gives them the model's spread; chosen on the eight reference recordings
+    /// (docs/alignment.md).
+    pub spread_strength: f32,
     /// The longest silence (frames) right before a word's first "p" or "b" that is taken
     /// for the stop's closure and given to it ([`crate::closure`]); 0 keeps every silence.
     pub closure_max_frames: usize,
@@ -43,6 +48,12 @@ pub struct Options {
     /// reaches (then twice what survived); it bounds the search's memory, not its result.
     pub collect_after: usize,
 }
+
+/// [`Options::spread_strength`]'s default: of 0 to 0.5 in steps of 0.05 the best pooled
+/// share within 20 ms on the eight reference recordings; 0.2 to 0.35 are all within 0.7
+/// points of it, 0.4 and more lose p/b/m onsets (docs/alignment.md, "Speaker variance
+/// normalisation").
+pub const SPREAD_STRENGTH: f32 = 0.35;
 
 impl Default for Options {
     fn default() -> Self {
@@ -53,6 +64,7 @@ impl Default for Options {
             // chosen on the six reference recordings (docs/alignment.md)
             silence_loudness_cost: 2.0,
             silence_loudness_floor: 0.2,
+            spread_strength: SPREAD_STRENGTH,
             closure_max_frames: crate::closure::MAX_CLOSURE_FRAMES,
             collect_after: 1 << 16,
         }
@@ -218,6 +230,16 @@ pub fn align(
     if frames.is_empty() {
         return Err(AlignError::NoFrames);
     }
+    // the speaker's spread of each feature moved part of the way toward the model's
+    let normalised = match crate::spread::model_spread(model) {
+        Some(spread) if options.spread_strength > 0.0 => Some(crate::spread::toward_model(
+            frames,
+            &spread,
+            options.spread_strength,
+        )),
+        _ => None,
+    };
+    let frames = normalised.as_deref().unwrap_or(frames);
     if let Some(i) = words
         .iter()
         .position(|w| w.pronunciations.iter().all(|p| p.is_empty()))

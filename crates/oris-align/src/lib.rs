@@ -21,4 +21,5 @@ pub mod lm;
 pub mod model;
 pub mod recognise;
 pub mod score;
+pub mod spread;
 pub mod words;

@@ -1,0 +1,148 @@
+//! Speaker variance normalisation: each feature's spread over the recording moved part of
+//! the way toward the acoustic model's.
+//!
+//! Contract: [`toward_model`] takes the utterance's feature frames and returns them with
+//! every dimension but c0 and its deltas scaled about the utterance's own mean by
+//! `(model spread / utterance spread) ^ strength`, where a spread is a standard deviation:
+//! the utterance's over all its frames, the model's over all its Gaussians (each codebook
+//! and Gaussian weighted alike, each Gaussian contributing its variance and its mean's
+//! distance from the global mean). `strength` 0 leaves the frames as they are, 1 gives them
+//! the model's spread. Means are not moved (batch CMN has already centred the cepstra), and
+//! c0 is left alone so that the loudness of silence ([`crate::align::Options`]) is measured
+//! as before. A dimension with no spread in the utterance (a constant) is left as it is.
+//!
+//! Why: the en-us model fits the two "cold" recordings poorly, whose cepstra vary half as
+//! much as the model's (a speaker with a cold, muffled: the spread ratios are 1.3-2.6 for
+//! c1..c12, against 0.6-1.4 on the studio and read recordings), and there silence scores as
+//! well as vowels. A partial step toward the model's spread (strength 0.35) is what helped
+//! on the eight reference recordings; a full step made them worse (docs/alignment.md,
+//! "Speaker variance normalisation").
+
+use crate::model::AcousticModel;
+
+/// Feature dimensions (c, d, dd of 13 cepstra).
+const DIM: usize = 39;
+/// Cepstra per stream; dimensions `k * N_CEP` are c0 and its deltas, left alone.
+const N_CEP: usize = 13;
+
+/// The model's spread (standard deviation) of each feature dimension over all its
+/// Gaussians, or `None` when the model's streams are not 3 x 13.
+pub fn model_spread(model: &AcousticModel) -> Option<[f64; DIM]> {
+    let cb = &model.codebooks;
+    if cb.stream_lens().iter().sum::<usize>() != DIM {
+        return None;
+    }
+    let mut sum = [0f64; DIM];
+    let mut square = [0f64; DIM];
+    let mut n = 0usize;
+    for c in 0..cb.n_codebooks() {
+        for g in 0..cb.n_density() {
+            let mut at = 0;
+            for s in 0..cb.n_streams() {
+                for (m, v) in cb.mean(c, s, g).iter().zip(cb.variance(c, s, g)) {
+                    sum[at] += f64::from(*m);
+                    square[at] += f64::from(*m) * f64::from(*m) + f64::from(*v);
+                    at += 1;
+                }
+            }
+            n += 1;
+        }
+    }
+    if n == 0 {
+        return None;
+    }
+    Some(std::array::from_fn(|d| {
+        let mean = sum[d] / n as f64;
+        (square[d] / n as f64 - mean * mean).max(0.0).sqrt()
+    }))
+}
+
+/// Each dimension's scale: `(model / utterance) ^ strength`, 1 for c0 and its deltas and
+/// for a dimension the utterance does not vary in.
+pub fn scales(frames: &[[f32; DIM]], model: &[f64; DIM], strength: f32) -> [f32; DIM] {
+    scales_of(&mean_and_spread(frames).1, model, strength)
+}
+
+fn scales_of(spread: &[f64; DIM], model: &[f64; DIM], strength: f32) -> [f32; DIM] {
+    std::array::from_fn(|d| {
+        let ratio = model[d] / spread[d];
+        if d % N_CEP == 0 || !ratio.is_finite() || ratio <= 0.0 {
+            1.0
+        } else {
+            ratio.powf(f64::from(strength)) as f32
+        }
+    })
+}
+
+fn mean_and_spread(frames: &[[f32; DIM]]) -> ([f64; DIM], [f64; DIM]) {
+    let mut sum = [0f64; DIM];
+    let mut square = [0f64; DIM];
+    for f in frames {
+        for d in 0..DIM {
+            let v = f64::from(f[d]);
+            sum[d] += v;
+            square[d] += v * v;
+        }
+    }
+    let n = frames.len().max(1) as f64;
+    let mean: [f64; DIM] = std::array::from_fn(|d| sum[d] / n);
+    let spread = std::array::from_fn(|d| (square[d] / n - mean[d] * mean[d]).max(0.0).sqrt());
+    (mean, spread)
+}
+
+/// The frames with each dimension's spread moved `strength` of the way (in log terms)
+/// toward `model`'s, about the utterance's own mean.
+pub fn toward_model(frames: &[[f32; DIM]], model: &[f64; DIM], strength: f32) -> Vec<[f32; DIM]> {
+    let (mean, spread) = mean_and_spread(frames);
+    let scale = scales_of(&spread, model, strength);
+    let mean: [f32; DIM] = std::array::from_fn(|d| mean[d] as f32);
+    frames
+        .iter()
+        .map(|f| std::array::from_fn(|d| (f[d] - mean[d]) * scale[d] + mean[d]))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Frames whose dimension d alternates between -a[d] and +a[d].
+    fn frames(a: [f32; DIM]) -> Vec<[f32; DIM]> {
+        (0..10)
+            .map(|t| std::array::from_fn(|d| if t % 2 == 0 { a[d] } else { -a[d] } + 1.0))
+            .collect()
+    }
+
+    #[test]
+    fn spreads_move_part_of_the_way_and_c0_stays() {
+        // every dimension spread 1 (about a mean of 1), the model's 4
+        let f = frames([1.0; DIM]);
+        let model = [4.0; DIM];
+        let half = toward_model(&f, &model, 0.5);
+        for d in 0..DIM {
+            let expect = if d % N_CEP == 0 { 2.0 } else { 3.0 }; // 1 + 1 x 4^0.5
+            assert!(
+                (half[0][d] - expect).abs() < 1e-5,
+                "dim {d}: {}",
+                half[0][d]
+            );
+            assert!((half[1][d] - (2.0 - expect)).abs() < 1e-5, "dim {d}");
+        }
+        // strength 0 changes nothing, 1 gives the model's spread
+        assert_eq!(toward_model(&f, &model, 0.0), f);
+        let full = toward_model(&f, &model, 1.0);
+        assert!((full[0][1] - 5.0).abs() < 1e-5 && (full[0][0] - 2.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_constant_dimension_and_no_frames_are_left_alone() {
+        let mut a = [1.0; DIM];
+        a[5] = 0.0;
+        let f = frames(a);
+        let out = toward_model(&f, &[2.0; DIM], 1.0);
+        assert!(out.iter().all(|x| x[5] == 1.0));
+        assert!(out.iter().all(|x| x.iter().all(|v| v.is_finite())));
+        assert!(toward_model(&[], &[2.0; DIM], 1.0).is_empty());
+        assert_eq!(scales(&[], &[2.0; DIM], 1.0), [1.0; DIM]);
+    }
+}
