@@ -51,15 +51,35 @@ def boundaries(hyp):
                             any(l in NOISE for l in near)))
     return out
 
-def group(b):
+def stretches(bs):
+    """The boundaries (by file and reference time) in a run of at least STRETCH distinct
+    reference times in a row, each more than 30 ms off the same way: a word or more
+    displaced, not one boundary."""
+    out = set()
+    for n in NAMES:
+        times = sorted({(b[3], b[4] > 0, abs(b[4]) > 0.030 + 1e-9) for b in bs if b[0] == n})
+        run = []
+        for t in times + [(None, None, False)]:
+            if t[2] and (not run or run[-1][1] == t[1]):
+                run.append(t)
+                continue
+            if len(run) >= STRETCH: out.update((n, r[0]) for r in run)
+            run = [t] if t[2] else []
+    return out
+STRETCH = 4
+APPROX_VOWEL = {('approximant', 'vowel'), ('vowel', 'approximant'), ('approximant', 'approximant')}
+
+def group(b, stretch):
     n, p, side, rt, e, nb, w, fill, noise = b
     if n in ('praatio-bobby', 'promo-mary1') and p == 'B' and side == 'start' and rt < 0.8:
         return 'reference convention (B starts at its release)'
     if w in FILLERS: return 'inside a filled pause (uh, um)'
-    if fill: return 'next to a filled pause'
-    if noise: return 'next to a cough or noise'
-    if nb is None: return f'{cls(p)} next to silence'
-    return f'{cls(p)} next to {cls(nb)}'
+    if fill: return 'within 0.3 s of a filled pause'
+    if noise: return 'within 0.3 s of a cough or noise'
+    if (n, rt) in stretch: return 'a stretch of 4 or more boundaries displaced together'
+    if nb is None: return 'next to silence'
+    if (cls(p), cls(nb)) in APPROX_VOWEL: return 'vowel and approximant (R, L, W, Y)'
+    return 'other, inside speech'
 
 if __name__ == '__main__':
     hyp = sys.argv[1]; cmd = sys.argv[2] if len(sys.argv) > 2 else 'table'
@@ -73,14 +93,15 @@ if __name__ == '__main__':
               f'>30 ms {int(np.sum(e > .030 + 1e-9))} p/b/m {sum(x <= .040 + 1e-9 for x in bil)}/{len(bil)}')
         sys.exit()
     bad = [b for b in bs if abs(b[4]) > 0.030 + 1e-9]
+    st = stretches(bs)
     if cmd == 'list':
         for b in bad:
             n, p, side, rt, e, nb, w, fill, noise = b
-            print(f'{n:20s} {rt:7.3f} {p:3s} {side:5s} {e*1000:+6.0f} ms  word {w:12s} next {nb or "_":3s} | {group(b)}')
+            print(f'{n:20s} {rt:7.3f} {p:3s} {side:5s} {e*1000:+6.0f} ms  word {w:12s} next {nb or "_":3s} | {group(b, st)}')
     else:
         from collections import defaultdict
         g = defaultdict(list)
-        for b in bad: g[group(b)].append(b)
+        for b in bad: g[group(b, st)].append(b)
         tot = len(bs)
         print(f'{len(bad)} of {tot} boundaries more than 30 ms off')
         for k, v in sorted(g.items(), key=lambda kv: -len(kv[1])):

@@ -11,10 +11,10 @@
 //! c0 is left alone so that the loudness of silence ([`crate::align::Options`]) is measured
 //! as before. A dimension with no spread in the utterance (a constant) is left as it is.
 //!
-//! Why: the en-us model fits the two "cold" recordings poorly, whose cepstra vary half as
-//! much as the model's (a speaker with a cold, muffled: the spread ratios are 1.3-2.6 for
-//! c1..c12, against 0.6-1.4 on the studio and read recordings), and there silence scores as
-//! well as vowels. A partial step toward the model's spread (strength 0.35) is what helped
+//! Why: the en-us model fits the two "cold" recordings poorly (there silence scores as well
+//! as vowels), and their cepstra vary much less than the model's: the model's spread over
+//! theirs, geometric mean over c1..c12, is 1.72 and 1.48 (a speaker with a cold, muffled),
+//! against 0.88-1.16 on the six other reference recordings (`tests/spread.rs`). A partial step toward the model's spread (strength 0.35) is what helped
 //! on the eight reference recordings; a full step made them worse (docs/alignment.md,
 //! "Speaker variance normalisation").
 

@@ -57,7 +57,11 @@ fn matched_phones(o: &Output) -> usize {
 
 /// The numbers `--reference` prints: (median ms, p90 ms, % within 20 ms, % of p/b/m onsets within 40 ms).
 fn agreement(o: &Output) -> (f64, f64, f64, f64) {
-    let s = String::from_utf8_lossy(&o.stdout);
+    agreement_of(&String::from_utf8_lossy(&o.stdout))
+}
+
+/// The same numbers from one line of the report.
+fn agreement_of(s: &str) -> (f64, f64, f64, f64) {
     let num = |after: &str| -> f64 {
         let i = s
             .find(after)
@@ -109,7 +113,8 @@ fn real_recordings_align_within_a_frame_of_the_reference() {
     let (median, p90, within20, bilabials) = agreement(&align("mfa-acoustic_corpus"));
     assert!(median <= 10.0, "median {median} ms");
     assert!(p90 <= 30.0, "p90 {p90} ms");
-    assert!(within20 >= 85.0, "{within20}% within 20 ms");
+    // 86.0% before the speaker's feature spread was normalised (oris_align::spread)
+    assert!(within20 >= 87.0, "{within20}% within 20 ms");
     assert!(
         bilabials >= 98.0,
         "{bilabials}% of p/b/m onsets within 40 ms"
@@ -119,11 +124,15 @@ fn real_recordings_align_within_a_frame_of_the_reference() {
     // the next test's): the worst median, p90 (ms), share within 20 ms and share of p/b/m
     // onsets within 40 ms (%)
     for (name, at_most_median, at_most_p90, at_least_20, at_least_pbm) in [
+        // with the speaker's feature spread normalised (oris_align::spread); before it
+        // bobby 18.1 / 32.4 / 71.4 / 66.7, mary 23.7 / 52.6 / 45.5 / 100, promo-mary1
+        // 15.0 / 45.0 / 56.7 / 50, im_twelve 17.0 / 71.1 / 62.5 / 100 (the one file it
+        // made worse: one boundary of 24)
         ("mfa-michael", 10.0, 40.0, 88.0, 100.0),
-        ("praatio-bobby", 18.5, 33.0, 71.0, 66.0),
-        ("praatio-mary", 24.0, 53.0, 45.0, 100.0),
-        ("promo-mary1", 15.5, 45.5, 56.0, 50.0),
-        ("phonlab-im_twelve", 17.5, 71.5, 62.0, 100.0),
+        ("praatio-bobby", 11.5, 33.0, 78.0, 66.0),
+        ("praatio-mary", 15.5, 44.5, 54.0, 100.0),
+        ("promo-mary1", 15.5, 37.0, 56.0, 50.0),
+        ("phonlab-im_twelve", 19.0, 71.5, 58.0, 100.0),
     ] {
         let (median, p90, within20, bilabials) = agreement(&align(name));
         assert!(median <= at_most_median, "{name}: median {median} ms");
@@ -154,12 +163,27 @@ fn conversational_recordings_keep_their_filled_pauses_and_loud_frames_out_of_sil
     }
     // a speaker with a cold, "uh" and "um" held for hundreds of ms: before filled pauses
     // were held and silence cost at loud frames, mfa-cold_corpus had p90 180 ms and 67.1%
-    // within 20 ms, mfa-cold_corpus3 78.3%, the p/b/m onsets of cold_corpus 72.7%
+    // within 20 ms, mfa-cold_corpus3 78.3%, the p/b/m onsets of cold_corpus 72.7%; before
+    // the speaker's feature spread was normalised (oris_align::spread) cold_corpus had p90
+    // 160 ms and 71.4%, cold_corpus3 79.5%
     let (_, p90, within20, bilabials) = agreement(&align("mfa-cold_corpus"));
-    assert!(p90 <= 160.0, "mfa-cold_corpus: p90 {p90} ms");
+    assert!(p90 <= 70.0, "mfa-cold_corpus: p90 {p90} ms");
     assert!(
-        within20 >= 71.0,
+        within20 >= 78.5,
         "mfa-cold_corpus: {within20}% within 20 ms"
+    );
+    // "one" (MFA: 16.94-17.09 s) was put 2.76 s late, after the pause and its "uh",
+    // before the spread was normalised
+    let words = tier(&tmp("mfa-cold_corpus.TextGrid"), "words");
+    let one: Vec<f64> = words
+        .iter()
+        .filter(|w| w.2.eq_ignore_ascii_case("one"))
+        .map(|w| w.0)
+        .collect();
+    assert!(
+        one.iter().any(|t| (t - 16.94).abs() <= 0.06)
+            && !one.iter().any(|t| (17.1..19.6).contains(t)),
+        "mfa-cold_corpus: \"one\" starts at {one:?}, not 16.94 s"
     );
     assert!(
         bilabials >= 80.0,
@@ -170,13 +194,66 @@ fn conversational_recordings_keep_their_filled_pauses_and_loud_frames_out_of_sil
     let (_, p90, within20, bilabials) = agreement(&align("mfa-cold_corpus3"));
     assert!(p90 <= 60.0, "mfa-cold_corpus3: p90 {p90} ms");
     assert!(
-        within20 >= 79.2,
+        within20 >= 81.0,
         "mfa-cold_corpus3: {within20}% within 20 ms"
     );
     assert!(
         bilabials >= 92.0,
         "mfa-cold_corpus3: {bilabials}% of p/b/m onsets"
     );
+}
+
+/// The eight reference recordings of tests/data/alignment (docs/alignment.md's table).
+const REFERENCES: [&str; 8] = [
+    "mfa-acoustic_corpus",
+    "mfa-cold_corpus",
+    "mfa-cold_corpus3",
+    "mfa-michael",
+    "praatio-bobby",
+    "praatio-mary",
+    "promo-mary1",
+    "phonlab-im_twelve",
+];
+
+#[test]
+fn the_eight_references_pooled() {
+    if !have_model() {
+        return;
+    }
+    // every recording aligned (to its own file name, as the other tests may be writing
+    // theirs), then `oris agreement` pools their errors
+    let mut pairs: Vec<String> = Vec::new();
+    for name in REFERENCES {
+        let wav = repo(&format!("tests/data/alignment/{name}.wav"));
+        let reference = repo(&format!("tests/data/alignment/{name}.TextGrid"));
+        let out = tmp(&format!("pooled-{name}.TextGrid"));
+        let (w, r, h) = (
+            wav.to_str().unwrap(),
+            reference.to_str().unwrap(),
+            out.to_str().unwrap(),
+        );
+        let o = oris(&["align", w, "--text", r, "-o", h, "-q"], &[]);
+        assert!(o.status.success(), "{name}: {}", err(&o));
+        pairs.extend([r.to_string(), h.to_string()]);
+    }
+    let args: Vec<&str> = std::iter::once("agreement")
+        .chain(pairs.iter().map(String::as_str))
+        .collect();
+    let o = oris(&args, &[]);
+    assert!(o.status.success(), "{}", err(&o));
+    let pooled = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .find(|l| l.starts_with("pooled"))
+        .unwrap_or_else(|| panic!("no pooled line: {}", String::from_utf8_lossy(&o.stdout)))
+        .to_string();
+    let (median, p90, within20, bilabials) = agreement_of(&pooled);
+    // before the speaker's feature spread was normalised (oris_align::spread): 10 / 70 ms,
+    // 77.6% within 20 ms, 89.6% of the 48 p/b/m onsets (the targets: 10 / 30 /
+    // 85% / 98%)
+    assert!(median <= 10.0, "pooled median {median} ms");
+    assert!(p90 <= 50.0, "pooled p90 {p90} ms");
+    assert!(within20 >= 80.5, "pooled: {within20}% within 20 ms");
+    assert!(bilabials >= 89.5, "pooled: {bilabials}% of p/b/m onsets");
 }
 
 #[test]
