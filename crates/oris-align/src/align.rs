@@ -230,16 +230,14 @@ pub fn align(
     if frames.is_empty() {
         return Err(AlignError::NoFrames);
     }
-    // the speaker's spread of each feature moved part of the way toward the model's
-    let normalised = match crate::spread::model_spread(model) {
-        Some(spread) if options.spread_strength > 0.0 => Some(crate::spread::toward_model(
-            frames,
-            &spread,
-            options.spread_strength,
-        )),
+    // the speaker's spread of each feature moved part of the way toward the model's, as
+    // the frames are scored
+    let normalisation = match crate::spread::model_spread(model) {
+        Some(spread) if options.spread_strength > 0.0 => Some(
+            crate::spread::Normalisation::toward_model(frames, &spread, options.spread_strength),
+        ),
         _ => None,
     };
-    let frames = normalised.as_deref().unwrap_or(frames);
     if let Some(i) = words
         .iter()
         .position(|w| w.pronunciations.iter().all(|p| p.is_empty()))
@@ -301,6 +299,7 @@ pub fn align(
             &graph,
             &Options { beam, ..*options },
             silence,
+            normalisation,
         );
         if result.is_ok() {
             break;
@@ -328,6 +327,7 @@ fn search(
     graph: &Graph,
     options: &Options,
     silence: u16,
+    normalisation: Option<crate::spread::Normalisation>,
 ) -> Result<(Vec<Entry>, f64), AlignError> {
     // the utterance's senones, and the context-independent ones: every frame's scores are
     // relative to the best of them all, so a word's score says how far its triphones are
@@ -384,7 +384,7 @@ fn search(
     // the absolute score of the relative 0 at the current frame
     let mut offset = 0.0f64;
 
-    let mut scores = crate::score::RelativeScores::new(&scorer, frames);
+    let mut scores = crate::score::RelativeScores::normalised(&scorer, frames, normalisation);
     for (t, frame) in frames.iter().enumerate() {
         let row = scores.frame(t);
         // entries into state 0 at frame t: the start, or a predecessor's exit at t-1

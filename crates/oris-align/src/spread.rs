@@ -1,22 +1,25 @@
 //! Speaker variance normalisation: each feature's spread over the recording moved part of
 //! the way toward the acoustic model's.
 //!
-//! Contract: [`toward_model`] takes the utterance's feature frames and returns them with
-//! every dimension but c0 and its deltas scaled about the utterance's own mean by
+//! Contract: [`Normalisation::toward_model`] measures the utterance's feature frames and
+//! gives the per-frame map ([`Normalisation::apply`]; [`toward_model`] applies it to all of
+//! them) that scales every dimension but c0 and its deltas about the utterance's own mean by
 //! `(model spread / utterance spread) ^ strength`, where a spread is a standard deviation:
-//! the utterance's over all its frames, the model's over all its Gaussians (each codebook
-//! and Gaussian weighted alike, each Gaussian contributing its variance and its mean's
-//! distance from the global mean). `strength` 0 leaves the frames as they are, 1 gives them
-//! the model's spread. Means are not moved (batch CMN has already centred the cepstra), and
-//! c0 is left alone so that the loudness of silence ([`crate::align::Options`]) is measured
-//! as before. A dimension with no spread in the utterance (a constant) is left as it is.
+//! the utterance's over all its frames, the model's over all its Gaussians
+//! ([`model_spread`]: each codebook and Gaussian weighted alike, each contributing its
+//! variance and its mean's distance from the global mean). `strength` 0 leaves the frames as
+//! they are, 1 gives them the model's spread. Means are not moved (batch CMN has already
+//! centred the cepstra), and c0 is left alone so that the loudness of silence
+//! ([`crate::align::Options`]) is measured as before. A dimension with no spread in the
+//! utterance (a constant) is left as it is.
 //!
 //! Why: the en-us model fits the two "cold" recordings poorly (there silence scores as well
 //! as vowels), and their cepstra vary much less than the model's: the model's spread over
 //! theirs, geometric mean over c1..c12, is 1.72 and 1.48 (a speaker with a cold, muffled),
-//! against 0.88-1.16 on the six other reference recordings (`tests/spread.rs`). A partial step toward the model's spread (strength 0.35) is what helped
-//! on the eight reference recordings; a full step made them worse (docs/alignment.md,
-//! "Speaker variance normalisation").
+//! against 0.88-1.16 on the six other reference recordings (`tests/spread.rs`). A partial
+//! step toward the model's spread (strength 0.35) is what helped on the eight reference
+//! recordings; a full step made them worse, and an acoustic weight in its place did not
+//! help at all (docs/alignment.md, "Error analysis and speaker variance normalisation").
 
 use crate::model::AcousticModel;
 
@@ -90,16 +93,37 @@ fn mean_and_spread(frames: &[[f32; DIM]]) -> ([f64; DIM], [f64; DIM]) {
     (mean, spread)
 }
 
+/// A frame's normalisation: each dimension scaled about the utterance's mean. Applied frame
+/// by frame where the frames are scored ([`crate::score::RelativeScores::normalised`]), so
+/// the utterance's frames are never copied (an hour is 56 MB of them).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Normalisation {
+    mean: [f32; DIM],
+    scale: [f32; DIM],
+}
+
+impl Normalisation {
+    /// The normalisation that moves each dimension's spread over `frames` `strength` of
+    /// the way (in log terms) toward `model`'s.
+    pub fn toward_model(frames: &[[f32; DIM]], model: &[f64; DIM], strength: f32) -> Self {
+        let (mean, spread) = mean_and_spread(frames);
+        Normalisation {
+            mean: std::array::from_fn(|d| mean[d] as f32),
+            scale: scales_of(&spread, model, strength),
+        }
+    }
+
+    /// One frame, normalised.
+    pub fn apply(&self, f: &[f32; DIM]) -> [f32; DIM] {
+        std::array::from_fn(|d| (f[d] - self.mean[d]) * self.scale[d] + self.mean[d])
+    }
+}
+
 /// The frames with each dimension's spread moved `strength` of the way (in log terms)
 /// toward `model`'s, about the utterance's own mean.
 pub fn toward_model(frames: &[[f32; DIM]], model: &[f64; DIM], strength: f32) -> Vec<[f32; DIM]> {
-    let (mean, spread) = mean_and_spread(frames);
-    let scale = scales_of(&spread, model, strength);
-    let mean: [f32; DIM] = std::array::from_fn(|d| mean[d] as f32);
-    frames
-        .iter()
-        .map(|f| std::array::from_fn(|d| (f[d] - mean[d]) * scale[d] + mean[d]))
-        .collect()
+    let n = Normalisation::toward_model(frames, model, strength);
+    frames.iter().map(|f| n.apply(f)).collect()
 }
 
 #[cfg(test)]

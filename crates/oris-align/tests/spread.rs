@@ -59,3 +59,37 @@ fn the_cold_recordings_vary_less_than_the_model_and_a_studio_one_does_not() {
     assert!(cold > 1.5 && cold3 > 1.4, "{cold} {cold3}");
     assert!(studio < 1.1, "{studio}");
 }
+
+#[test]
+fn frames_normalised_as_they_are_scored_score_as_the_normalised_copy_does() {
+    use oris_align::score::{RelativeScores, SenoneScorer};
+    use oris_align::spread::Normalisation;
+    let Some(m) = common::model() else { return };
+    let (samples, rate) = common::read_wav(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../tests/data/alignment/mfa-cold_corpus3.wav"),
+    );
+    let samples: Vec<f32> = samples[..3 * rate as usize]
+        .iter()
+        .map(|s| s / 32768.0)
+        .collect();
+    let front = FrontEnd::new(&FeatParams::parse(&m.feat_params).unwrap()).unwrap();
+    let frames = front.features(&samples, rate);
+    let spread = model_spread(m).unwrap();
+    let copy = toward_model(&frames, &spread, 0.35);
+    assert_ne!(copy, frames);
+    let senones: Vec<u16> = (0..m.mdef.n_ci_senones() as u16).collect();
+    let scorer = SenoneScorer::new(m, &senones);
+    let n = Normalisation::toward_model(&frames, &spread, 0.35);
+    let mut on_the_fly = RelativeScores::normalised(&scorer, &frames, Some(n));
+    let mut of_copy = RelativeScores::new(&scorer, &copy);
+    let mut plain = RelativeScores::new(&scorer, &frames);
+    let mut differ = 0;
+    for t in 0..frames.len() {
+        let a = on_the_fly.frame(t).to_vec();
+        assert_eq!(a, of_copy.frame(t), "frame {t}");
+        differ += usize::from(a != plain.frame(t));
+    }
+    // and the normalisation does change the scores
+    assert!(differ > frames.len() / 2, "{differ} of {}", frames.len());
+}

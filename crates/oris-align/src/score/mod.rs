@@ -17,6 +17,7 @@
 mod kernel;
 
 use crate::model::{AcousticModel, FEATURE_LEN, LOG_STEP};
+use crate::spread::Normalisation;
 
 use kernel::{evaluate, fast_ln, precompute, select_top, Stream, LANES};
 
@@ -350,6 +351,8 @@ const CHUNK: usize = 128;
 pub struct RelativeScores<'s, 'm> {
     scorer: &'s SenoneScorer<'m>,
     frames: &'s [[f32; FEATURE_LEN]],
+    normalisation: Option<Normalisation>,
+    normalised: Vec<[f32; FEATURE_LEN]>,
     chunk: Vec<f32>,
     chunk_start: usize,
     scratch: Scratch,
@@ -361,9 +364,24 @@ impl<'s, 'm> RelativeScores<'s, 'm> {
         RelativeScores {
             scorer,
             frames,
+            normalisation: None,
+            normalised: Vec::new(),
             chunk: Vec::new(),
             chunk_start: usize::MAX,
             scratch: Scratch::new(scorer),
+        }
+    }
+
+    /// The scores of `frames` by `scorer`, each frame normalised first (the speaker's
+    /// spread, [`crate::spread`]); `None` scores them as they are.
+    pub fn normalised(
+        scorer: &'s SenoneScorer<'m>,
+        frames: &'s [[f32; FEATURE_LEN]],
+        normalisation: Option<Normalisation>,
+    ) -> Self {
+        RelativeScores {
+            normalisation,
+            ..RelativeScores::new(scorer, frames)
         }
     }
 
@@ -375,6 +393,14 @@ impl<'s, 'm> RelativeScores<'s, 'm> {
         if start != self.chunk_start {
             let end = (start + CHUNK).min(self.frames.len());
             let frames = &self.frames[start..end];
+            let frames = match &self.normalisation {
+                Some(n) => {
+                    self.normalised.clear();
+                    self.normalised.extend(frames.iter().map(|f| n.apply(f)));
+                    &self.normalised[..]
+                }
+                None => frames,
+            };
             self.scorer
                 .score_into(frames, &mut self.chunk, &mut self.scratch);
             for row in self.chunk.chunks_mut(width.max(1)) {
