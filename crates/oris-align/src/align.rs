@@ -49,10 +49,10 @@ pub struct Options {
     pub collect_after: usize,
 }
 
-/// [`Options::spread_strength`]'s default: of 0 to 0.5 in steps of 0.05 the best pooled
-/// share within 20 ms on the eight reference recordings; 0.2 to 0.35 are all within 0.7
-/// points of it, 0.4 and more lose p/b/m onsets (docs/alignment.md, "Speaker variance
-/// normalisation").
+/// [`Options::spread_strength`]'s default: of 0, 0.1, 0.15, ..., 0.4, 0.5 and 1 the best
+/// pooled share within 20 ms on the eight reference recordings, so chosen on them; 0.2 to
+/// 0.35 are all within 0.7 points of it, 0.4 and more lose p/b/m onsets (docs/alignment.md,
+/// "Error analysis and speaker variance normalisation").
 pub const SPREAD_STRENGTH: f32 = 0.35;
 
 impl Default for Options {
