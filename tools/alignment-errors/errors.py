@@ -11,7 +11,37 @@ Needs numpy (Debian python3-numpy).
 """
 import sys, os
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'alignment-landmarks'))
-from lm import D, NAMES, phones, match, base, read_textgrid, tier
+from lm import D, NAMES, phones, base as sampa_base, read_textgrid, tier, MAP
+import numpy as np
+
+# lm.py's label map reads SAMPA (promo-mary1's "D" is DH); for the ARPAbet references "D" is D
+def base_of(name):
+    if name == 'promo-mary1':
+        return sampa_base
+    arpabet = {k: v for k, v in MAP.items() if k != 'D'}
+    def base(l):
+        l = l.strip()
+        l = arpabet.get(l, l)
+        b = ''.join(c for c in l if c.isascii() and c.isalpha()).upper()
+        return None if b in ('', 'SIL', 'SP', 'PAU', 'SPN', 'NSN') else b
+    return base
+
+def match(r, h, base):
+    """lm.py's edit-distance matching with the reference's own label map."""
+    r = [(x, base(x[2])) for x in r]; r = [x for x in r if x[1]]
+    h = [(x, base(x[2])) for x in h]; h = [x for x in h if x[1]]
+    n, m = len(r), len(h)
+    d = np.zeros((n+1, m+1), int); d[:, 0] = range(n+1); d[0, :] = range(m+1)
+    for i in range(1, n+1):
+        for j in range(1, m+1):
+            d[i, j] = min(d[i-1, j-1] + (0 if r[i-1][1] == h[j-1][1] else 2), d[i-1, j]+1, d[i, j-1]+1)
+    pairs = []; i, j = n, m
+    while i > 0 and j > 0:
+        if r[i-1][1] == h[j-1][1] and d[i, j] == d[i-1, j-1]: pairs.append((r[i-1], h[j-1])); i -= 1; j -= 1
+        elif d[i, j] == d[i-1, j]+1: i -= 1
+        elif d[i, j] == d[i, j-1]+1: j -= 1
+        else: i -= 1; j -= 1
+    return pairs[::-1]
 
 FILLERS = {'uh', 'um', 'er', 'hmm', 'erm', 'mm', 'ah'}
 NOISE = {'<vocnoise>', '<noise>', '[noise]', '<cough>', 'spn', '<unk>'}
@@ -37,7 +67,8 @@ def boundaries(hyp):
     out = []
     for n in NAMES:
         ref = phones(f'{D}/{n}.TextGrid'); ws = words(f'{D}/{n}.TextGrid')
-        pairs = match(ref, phones(f'{hyp}/{n}.TextGrid'))
+        base = base_of(n)
+        pairs = match(ref, phones(f'{hyp}/{n}.TextGrid'), base)
         idx = {id(x): i for i, x in enumerate(ref)}
         for (ri, rb), (hi, hb) in pairs:
             i = idx[id(ri)]
@@ -85,7 +116,6 @@ if __name__ == '__main__':
     hyp = sys.argv[1]; cmd = sys.argv[2] if len(sys.argv) > 2 else 'table'
     bs = boundaries(hyp)
     if cmd == 'pooled':
-        import numpy as np
         e = np.sort(np.abs([b[4] for b in bs]))
         q = lambda x: e[int(round((len(e) - 1) * x))] * 1000
         bil = [abs(b[4]) for b in bs if b[2] == 'start' and b[1] in ('P', 'B', 'M')]
