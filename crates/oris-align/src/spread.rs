@@ -77,17 +77,22 @@ fn scales_of(spread: &[f64; DIM], model: &[f64; DIM], strength: f32) -> [f32; DI
     })
 }
 
+/// The mean and spread of each dimension over the frames whose values are all finite (a
+/// frame of NaN or infinity, were the front end ever to make one, would otherwise make
+/// every frame's normalisation NaN).
 fn mean_and_spread(frames: &[[f32; DIM]]) -> ([f64; DIM], [f64; DIM]) {
     let mut sum = [0f64; DIM];
     let mut square = [0f64; DIM];
-    for f in frames {
+    let mut n = 0usize;
+    for f in frames.iter().filter(|f| f.iter().all(|v| v.is_finite())) {
         for d in 0..DIM {
             let v = f64::from(f[d]);
             sum[d] += v;
             square[d] += v * v;
         }
+        n += 1;
     }
-    let n = frames.len().max(1) as f64;
+    let n = n.max(1) as f64;
     let mean: [f64; DIM] = std::array::from_fn(|d| sum[d] / n);
     let spread = std::array::from_fn(|d| (square[d] / n - mean[d] * mean[d]).max(0.0).sqrt());
     (mean, spread)
@@ -167,6 +172,15 @@ mod tests {
         assert!(out.iter().all(|x| x[5] == 1.0));
         assert!(out.iter().all(|x| x.iter().all(|v| v.is_finite())));
         assert!(toward_model(&[], &[2.0; DIM], 1.0).is_empty());
+        // a frame that is not finite changes neither the others' normalisation nor itself
+        // into anything but what it was
+        let mut with_nan = frames([1.0; DIM]);
+        let clean = toward_model(&with_nan, &[2.0; DIM], 1.0);
+        with_nan.push([f32::NAN; DIM]);
+        with_nan.push([f32::INFINITY; DIM]);
+        let out = toward_model(&with_nan, &[2.0; DIM], 1.0);
+        assert_eq!(&out[..clean.len()], &clean[..]);
+        assert!(out[clean.len()].iter().all(|v| v.is_nan()));
         assert_eq!(scales(&[], &[2.0; DIM], 1.0), [1.0; DIM]);
     }
 }
