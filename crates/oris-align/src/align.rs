@@ -49,12 +49,6 @@ pub struct Options {
     pub collect_after: usize,
 }
 
-/// [`Options::spread_strength`]'s default: of 0, 0.1, 0.15, ..., 0.4, 0.5 and 1 the best
-/// pooled share within 20 ms on the eight reference recordings, so chosen on them; 0.2 to
-/// 0.35 are all within 0.7 points of it, 0.4 and more lose p/b/m onsets (docs/alignment.md,
-/// "Error analysis and speaker variance normalisation").
-pub const SPREAD_STRENGTH: f32 = 0.35;
-
 impl Default for Options {
     fn default() -> Self {
         Options {
@@ -64,7 +58,7 @@ impl Default for Options {
             // chosen on the six reference recordings (docs/alignment.md)
             silence_loudness_cost: 2.0,
             silence_loudness_floor: 0.2,
-            spread_strength: SPREAD_STRENGTH,
+            spread_strength: crate::spread::STRENGTH,
             closure_max_frames: crate::closure::MAX_CLOSURE_FRAMES,
             collect_after: 1 << 16,
         }

@@ -23,6 +23,12 @@
 
 use crate::model::AcousticModel;
 
+/// [`crate::align::Options::spread_strength`]'s default: of 0, 0.1, 0.15, ..., 0.4, 0.5
+/// and 1 the best pooled share within 20 ms on the eight reference recordings, so chosen on
+/// them; 0.2 to 0.35 are all within 0.7 points of it, 0.4 and more lose p/b/m onsets
+/// (docs/alignment.md, "Error analysis and speaker variance normalisation").
+pub const STRENGTH: f32 = 0.35;
+
 /// Feature dimensions (c, d, dd of 13 cepstra).
 const DIM: usize = 39;
 /// Cepstra per stream; dimensions `k * N_CEP` are c0 and its deltas, left alone.
