@@ -36,6 +36,11 @@ pub struct Options {
     /// The loudness (0 = the recording's 10th percentile of c0, 1 = its 90th) above which
     /// silence costs [`Options::silence_loudness_cost`] per unit.
     pub silence_loudness_floor: f32,
+    /// How far each feature's spread over the recording is moved toward the acoustic
+    /// model's ([`crate::spread`]): 0 leaves the features as the front end made them, 1
+    /// gives them the model's spread; chosen on the eight reference recordings
+    /// (docs/alignment.md).
+    pub spread_strength: f32,
     /// The longest silence (frames) right before a word's first "p" or "b" that is taken
     /// for the stop's closure and given to it ([`crate::closure`]); 0 keeps every silence.
     pub closure_max_frames: usize,
@@ -53,6 +58,7 @@ impl Default for Options {
             // chosen on the six reference recordings (docs/alignment.md)
             silence_loudness_cost: 2.0,
             silence_loudness_floor: 0.2,
+            spread_strength: crate::spread::STRENGTH,
             closure_max_frames: crate::closure::MAX_CLOSURE_FRAMES,
             collect_after: 1 << 16,
         }
@@ -218,6 +224,14 @@ pub fn align(
     if frames.is_empty() {
         return Err(AlignError::NoFrames);
     }
+    // the speaker's spread of each feature moved part of the way toward the model's, as
+    // the frames are scored
+    let normalisation = match crate::spread::model_spread(model) {
+        Some(spread) if options.spread_strength > 0.0 => Some(
+            crate::spread::Normalisation::toward_model(frames, &spread, options.spread_strength),
+        ),
+        _ => None,
+    };
     if let Some(i) = words
         .iter()
         .position(|w| w.pronunciations.iter().all(|p| p.is_empty()))
@@ -279,6 +293,7 @@ pub fn align(
             &graph,
             &Options { beam, ..*options },
             silence,
+            normalisation,
         );
         if result.is_ok() {
             break;
@@ -306,6 +321,7 @@ fn search(
     graph: &Graph,
     options: &Options,
     silence: u16,
+    normalisation: Option<crate::spread::Normalisation>,
 ) -> Result<(Vec<Entry>, f64), AlignError> {
     // the utterance's senones, and the context-independent ones: every frame's scores are
     // relative to the best of them all, so a word's score says how far its triphones are
@@ -362,7 +378,7 @@ fn search(
     // the absolute score of the relative 0 at the current frame
     let mut offset = 0.0f64;
 
-    let mut scores = crate::score::RelativeScores::new(&scorer, frames);
+    let mut scores = crate::score::RelativeScores::normalised(&scorer, frames, normalisation);
     for (t, frame) in frames.iter().enumerate() {
         let row = scores.frame(t);
         // entries into state 0 at frame t: the start, or a predecessor's exit at t-1
