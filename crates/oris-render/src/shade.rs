@@ -210,7 +210,7 @@ pub(crate) struct Encoder {
 /// Length of the padded encoding table (a power of two above `ENCODE_STEPS`).
 pub(crate) const TABLE_LEN: usize = 8192;
 
-const ENCODE_STEPS: usize = 4096;
+pub(crate) const ENCODE_STEPS: usize = 4096;
 
 impl Encoder {
     pub fn new() -> Encoder {

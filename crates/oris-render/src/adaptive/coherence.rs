@@ -52,6 +52,9 @@ pub(super) struct Sequence {
     /// Per vertex: differs from the last frame; the pixels it is and was in.
     moved: Vec<bool>,
     vbox: Vec<[i32; 4]>,
+    /// Per triangle of a partial frame: its set-up data differ from the last frame's
+    /// (a vertex moved or its part's culling changed).
+    pub(super) tri_changed: Vec<bool>,
     /// Per band, the inclusive output rectangle to redraw, `[x0, x1, y0, y1]` (`x0 > x1`:
     /// none).
     pub(super) rects: Vec<[i32; 4]>,
@@ -136,10 +139,12 @@ impl Renderer {
         let recull: Vec<bool> = (0..closed)
             .map(|p| seq.cull[p] != self.part_cull[p])
             .collect();
+        seq.tri_changed.clear();
         for (t, tri) in mesh.triangles.iter().enumerate() {
             let part = self.parts.tri_part[t] as usize;
             let changed =
                 tri.iter().any(|&v| seq.moved[v as usize]) || (part < closed && recull[part]);
+            seq.tri_changed.push(changed);
             if !changed {
                 continue;
             }

@@ -52,6 +52,7 @@ mod coherence;
 mod edges;
 mod kernels;
 mod parts;
+mod rows;
 mod setup;
 mod shading;
 #[cfg(test)]
@@ -245,6 +246,8 @@ pub struct Renderer {
     fold_field: crate::folds::FoldField,
     fold_attrs: Vec<[f32; 5]>,
     topo: Vec<Topo>,
+    /// The set-up of the last frame, for the triangles that did not change since.
+    last_setup: setup::SetupCache,
     bins: Vec<Vec<u32>>,
     /// Per band, the inclusive pixel columns its triangles may touch.
     band_x: Vec<(i32, i32)>,
@@ -277,6 +280,8 @@ pub struct Renderer {
     /// The row's runs of one look: first column and look.
     runs: Vec<(u32, u8)>,
     bg_row: Vec<u8>,
+    /// The sRGB encoding tables with the background's entries.
+    tables: rows::Tables,
     focal_px: f32,
     /// The mesh's closed parts (recomputed when the triangle list changes).
     parts: std::sync::Arc<Parts>,
@@ -446,8 +451,11 @@ impl Renderer {
         }
         lap(&mut self.stage, 1);
         let rects = std::mem::take(&mut self.seq.rects);
-        self.setup(mesh, w, h, s, partial.then_some(&rects[..]));
+        let changed = std::mem::take(&mut self.seq.tri_changed);
+        let reuse = partial.then_some((&rects[..], &changed[..]));
+        self.setup(mesh, w, h, s, reuse, coherent);
         self.seq.rects = rects;
+        self.seq.tri_changed = changed;
         lap(&mut self.stage, 2);
         self.bin(h);
         lap(&mut self.stage, 3);

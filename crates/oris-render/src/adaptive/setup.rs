@@ -176,9 +176,13 @@ impl Renderer {
         }
     }
 
-    /// Set up the triangles; with `rects` (a frame redrawing only those rectangles per
-    /// band, see `coherence`), only those whose box meets, in a band it is binned into,
-    /// that band's rectangle grown by one pixel (the visibility the band computes).
+    /// Set up the triangles; with `partial` (a frame redrawing only the rectangles per
+    /// band, see `coherence`, and which triangles changed since the last frame), only
+    /// those whose box meets, in a band it is binned into, that band's rectangle grown by
+    /// one pixel (the visibility the band computes), and those that did not change
+    /// copied from the last frame's set-up when it was one of `render_next`'s
+    /// (`coherent`; the set-up is a function of the three vertices and the culling,
+    /// which is what `changed` compares, so the copy has the same bits).
     #[inline(never)]
     pub(super) fn setup(
         &mut self,
@@ -186,13 +190,26 @@ impl Renderer {
         w: u32,
         h: u32,
         s: u32,
-        rects: Option<&[[i32; 4]]>,
+        partial: Option<(&[[i32; 4]], &[bool])>,
+        coherent: bool,
     ) {
+        let cache = &mut self.last_setup;
+        let usable = partial.is_some() && cache.coherent;
+        // The last frame's set-up becomes the cache; this frame's fills the arrays.
+        std::mem::swap(&mut self.rtris, &mut cache.rtris);
+        std::mem::swap(&mut self.stris, &mut cache.stris);
+        std::mem::swap(&mut self.ftris, &mut cache.ftris);
+        std::mem::swap(&mut self.topo, &mut cache.topo);
+        std::mem::swap(&mut cache.slot, &mut cache.next_slot);
+        cache.coherent = coherent;
+        cache.next_slot.clear();
+        cache.next_slot.resize(mesh.triangles.len(), UNKNOWN);
         self.rtris.clear();
         self.stris.clear();
         self.ftris.clear();
         self.topo.clear();
         let closed = self.parts.closed.len();
+        let (rects, changed) = partial.unzip();
         let Renderer {
             verts,
             rtris,
@@ -202,6 +219,7 @@ impl Renderer {
             parts,
             part_cull,
             focal_px,
+            last_setup: cache,
             ..
         } = self;
         let mut sink = Sink {
@@ -240,6 +258,18 @@ impl Renderer {
             let mat = mesh.materials.get(t).copied().unwrap_or(Material::Skin) as u8;
             if v[0].front && v[1].front && v[2].front {
                 if v[0].ok && v[1].ok && v[2].ok && needed(v) {
+                    if usable && changed.is_some_and(|c| !c[t]) {
+                        let was = cache.slot.get(t).copied().unwrap_or(UNKNOWN);
+                        if was != UNKNOWN {
+                            cache.next_slot[t] = if was == CULLED {
+                                CULLED
+                            } else {
+                                sink.copy(cache, was as usize)
+                            };
+                            continue;
+                        }
+                    }
+                    let before = sink.rtris.len();
                     let part = parts.tri_part[t] as usize;
                     let cull = if part < closed {
                         part_cull[part]
@@ -253,6 +283,11 @@ impl Renderer {
                         NONE
                     };
                     push_tri(&mut sink, v, *tri, mat, w, h, cull, group);
+                    cache.next_slot[t] = if sink.rtris.len() > before {
+                        before as u32
+                    } else {
+                        CULLED
+                    };
                 }
                 continue;
             }
@@ -281,6 +316,43 @@ struct Sink<'a> {
     ftris: &'a mut Vec<FTri>,
     topo: &'a mut Vec<Topo>,
 }
+
+impl Sink<'_> {
+    /// Entry `i` of the last frame's set-up, appended (its fold data too); its index.
+    #[inline]
+    fn copy(&mut self, cache: &SetupCache, i: usize) -> u32 {
+        let mut st = cache.stris[i];
+        if st.fold != NONE {
+            self.ftris.push(cache.ftris[st.fold as usize]);
+            st.fold = (self.ftris.len() - 1) as u32;
+        }
+        self.rtris.push(cache.rtris[i]);
+        self.stris.push(st);
+        self.topo.push(cache.topo[i]);
+        (self.rtris.len() - 1) as u32
+    }
+}
+
+/// The set-up of the last frame, kept for the next: per mesh triangle where its entry
+/// is in the arrays, [`CULLED`] when set-up found nothing to draw (turned away, no area,
+/// off the image), [`UNKNOWN`] when it was not set up (outside the redrawn rectangles,
+/// clipped, behind the eye).
+#[derive(Default)]
+pub(super) struct SetupCache {
+    slot: Vec<u32>,
+    rtris: Vec<RTri>,
+    stris: Vec<STri>,
+    ftris: Vec<FTri>,
+    topo: Vec<Topo>,
+    /// The frame being set up's slots (the next frame's `slot`).
+    next_slot: Vec<u32>,
+    /// The arrays hold a frame of `render_next` (so `coherence` compared the next one's
+    /// vertices with the very vertices they were set up from).
+    coherent: bool,
+}
+
+const UNKNOWN: u32 = u32::MAX;
+const CULLED: u32 = u32::MAX - 1;
 
 /// Near-plane clipping (Sutherland-Hodgman) of a triangle with a vertex behind it.
 #[cold]

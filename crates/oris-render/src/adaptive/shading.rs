@@ -5,6 +5,7 @@
 //! table ([`Renderer::shade_band`]). Contract: writes every byte of the band's output
 //! rows.
 
+use super::rows::{self, GatherOut, KIND_BG, KIND_DIRECT, KIND_EDGE};
 use super::{simd_avx2, Band, Renderer, STri, NONE};
 use crate::shade::{self, Encoder, Prepared};
 use glam::{Vec3, Vec3A};
@@ -28,18 +29,14 @@ pub(super) struct Lanes {
     or: Vec<f32>,
     og: Vec<f32>,
     ob: Vec<f32>,
-    ir: Vec<u32>,
-    ig: Vec<u32>,
-    ib: Vec<u32>,
 }
 
 /// What a row's lanes are: `runs` of one look (the first lane and the look of each, in
-/// order, the first at the row's start), the `looks`, and each lane's `KIND_*`.
+/// order, the first at the row's start) and the `looks`.
 #[derive(Clone, Copy)]
 struct RowLooks<'a> {
     runs: &'a [(u32, u8)],
     looks: &'a [Prepared; 16],
-    kind: &'a [u8],
 }
 
 /// Lanes `0..len` of every input array (all exactly `len` long).
@@ -111,8 +108,20 @@ impl Lanes {
         ] {
             v.resize(n, 0.0);
         }
-        for v in [&mut self.ir, &mut self.ig, &mut self.ib] {
-            v.resize(n, 0);
+    }
+
+    /// Where a row's gather writes its normals (and the caller's kinds and runs).
+    fn gather_out<'a>(
+        &'a mut self,
+        kind: &'a mut [u8],
+        runs: &'a mut Vec<(u32, u8)>,
+    ) -> GatherOut<'a> {
+        GatherOut {
+            nx: &mut self.nx,
+            ny: &mut self.ny,
+            nz: &mut self.nz,
+            kind,
+            runs,
         }
     }
 
@@ -179,10 +188,10 @@ impl Lanes {
         );
     }
 
-    /// Light lanes `lo..hi` whose looks come in runs (see [`RowLooks`]), then their sRGB
-    /// table indices, or [`BG_INDEX`] on the background. The same bits as
-    /// [`Lanes::shade`] with the looks written per lane, plus the indices.
-    fn shade_runs(&mut self, lo: usize, hi: usize, row: &RowLooks) {
+    /// Light the lanes from the first run's start to `hi`, their looks in runs (see
+    /// [`RowLooks`]). The same bits as
+    /// [`Lanes::shade`] with the looks written per lane.
+    fn shade_runs(&mut self, hi: usize, row: &RowLooks) {
         // Each run is lit in whole blocks of eight: the lanes past its end are lit again by
         // the next run, and those past `hi` are never read.
         self.reserve(hi + 8);
@@ -190,22 +199,22 @@ impl Lanes {
         {
             if simd_avx2() {
                 // SAFETY: the CPU has AVX2 (checked by `simd_avx2`).
-                unsafe { self.shade_runs_avx2(lo, hi, row) };
+                unsafe { self.shade_runs_avx2(hi, row) };
                 return;
             }
         }
-        self.shade_runs_impl(lo, hi, row);
+        self.shade_runs_impl(hi, row);
     }
 
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     #[target_feature(enable = "avx2")]
-    unsafe fn shade_runs_avx2(&mut self, lo: usize, hi: usize, row: &RowLooks) {
-        self.shade_runs_impl(lo, hi, row);
+    unsafe fn shade_runs_avx2(&mut self, hi: usize, row: &RowLooks) {
+        self.shade_runs_impl(hi, row);
     }
 
     #[inline(always)]
-    fn shade_runs_impl(&mut self, lo: usize, hi: usize, row: &RowLooks) {
-        let RowLooks { runs, looks, kind } = *row;
+    fn shade_runs_impl(&mut self, hi: usize, row: &RowLooks) {
+        let RowLooks { runs, looks } = *row;
         for (k, &(start, look)) in runs.iter().enumerate() {
             let a = start as usize;
             let end = runs.get(k + 1).map_or(hi, |r| r.0 as usize);
@@ -223,28 +232,6 @@ impl Lanes {
                     &mut self.ob[r.clone()],
                 ],
             );
-        }
-        self.index(lo, hi, kind);
-    }
-
-    /// sRGB table indices of lanes `lo..hi`, [`BG_INDEX`] where `kind` is the background.
-    #[inline(always)]
-    fn index(&mut self, lo: usize, hi: usize, kind: &[u8]) {
-        let r = lo..hi;
-        let kind = &kind[r.clone()];
-        for (c, (o, i)) in [
-            (&self.or[r.clone()], &mut self.ir[r.clone()]),
-            (&self.og[r.clone()], &mut self.ig[r.clone()]),
-            (&self.ob[r.clone()], &mut self.ib[r.clone()]),
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            let bg = (BG_INDEX + c) as u32;
-            for ((o, i), &k) in o.iter().zip(i.iter_mut()).zip(kind) {
-                let v = Encoder::index(*o);
-                *i = if k == KIND_BG { bg } else { v };
-            }
         }
     }
 }
@@ -391,14 +378,15 @@ impl Renderer {
         let inv_s2 = 1.0 / s2 as f32;
         let offs: [f32; 16] = std::array::from_fn(|i| (i as f32 + 0.5) / s as f32);
         let enc = encoder();
-        // The encoding table with the background at `BG_INDEX`.
-        let mut table = *enc.table();
-        table[BG_INDEX..].copy_from_slice(&self.bg_row[..3]);
-        let table = &table;
+        // The encoding tables with the background at `BG_INDEX` (and its `u32` twin's).
+        let bg = [self.bg_row[0], self.bg_row[1], self.bg_row[2]];
+        self.tables.for_background(enc, bg);
+        let avx2 = simd_avx2();
         // Sixteen entries so a look index masked with 15 needs no bounds check.
         let looks16: [Prepared; 16] = std::array::from_fn(|i| looks[i.min(looks.len() - 1)]);
-        self.row.reserve(wu);
-        self.kind.resize(wu, KIND_BG);
+        // Eight lanes more for the vector gather's last run.
+        self.row.reserve(wu + 8);
+        self.kind.resize(wu + 8, KIND_BG);
         let Renderer {
             ids,
             flags,
@@ -416,8 +404,10 @@ impl Renderer {
             groups,
             runs,
             bg_row,
+            tables,
             ..
         } = self;
+        let (table, table32) = tables.tables();
         let stris = &stris[..];
         let ftris = &ftris[..];
         let fold = folds.as_ref();
@@ -433,7 +423,10 @@ impl Renderer {
         };
         for r in band.y0..band.y1 {
             let lr = (r - band.y0) as usize;
-            let ids = &ids[(r - band.ry0) as usize * wu..][..wu];
+            // (Eight ids more for the vector gather's look ahead: the next row's, or the
+            // buffer's spare ones.)
+            let ids_ahead = &ids[(r - band.ry0) as usize * wu..][..wu + 8];
+            let ids = &ids_ahead[..wu];
             let fr = &flags[lr * words..][..words];
             let out = &mut band_out[lr * wu * 3..][..wu * 3];
             // This row's covered columns (or flagged ones): the rest is background.
@@ -454,50 +447,46 @@ impl Renderer {
             let yc = r as f32 + 0.5;
             let mut nc = 0usize;
             {
-                let mut lanes = row.slices(wu);
-                let kind = &mut kind[..wu];
+                let kind = &mut kind[..wu + 8];
                 // Every pixel branch-free (the background reads the spare last entry),
                 // then the flagged ones of each 64-column flag word redone from their
                 // samples.
                 let spare = stris.len() - 1;
                 runs.clear();
-                let mut run_look = u8::MAX;
-                // The triangle, its row term of the normal (`normal_at` with the same
-                // bits) and the kind change only where the id does.
-                let (mut last, mut t, mut ty, mut k) = (NONE - 1, &stris[spare], Vec3A::ZERO, 0);
-                // Written once for bands with folds and once without, so that the loop of
-                // a band without them is the plain one (measured: the branch alone cost 4
-                // instructions a pixel). (Every column x0..x1 is written. The bound says
-                // so to the compiler, which then drops the per-pixel checks; x1 <= wu.)
-                macro_rules! gather {
-                    ($folds:expr) => {
-                        for x in x0..x1.min(lanes.len).min(kind.len()) {
-                            let id = ids[x];
-                            if id != last {
-                                last = id;
-                                t = &stris[(id as usize).min(spare)];
-                                ty = t.ny * (yc - t.y0);
-                                k = if id != NONE { KIND_DIRECT } else { KIND_BG };
-                                if t.look != run_look {
-                                    run_look = t.look;
-                                    runs.push((x as u32, run_look));
-                                }
-                            }
-                            let px = x as f32 + 0.5;
-                            let n = t.n0 + t.nx * (px - t.x0) + ty;
-                            if $folds && t.fold != NONE {
-                                lanes.set_normal(x, normal(t, n, px, yc));
-                            } else {
-                                lanes.set_normal(x, n);
-                            }
-                            kind[x] = k;
-                        }
-                    };
-                }
                 if band_folds {
-                    gather!(true);
+                    // The plain loop with the folds' tilt where a triangle has folds.
+                    let mut lanes = row.slices(wu);
+                    let mut run_look = u8::MAX;
+                    // The triangle, its row term of the normal (`normal_at` with the same
+                    // bits) and the kind change only where the id does. (Every column
+                    // x0..x1 is written; the bound says so to the compiler, which then
+                    // drops the per-pixel checks; x1 <= wu.)
+                    let (mut last, mut t, mut ty, mut k) =
+                        (NONE - 1, &stris[spare], Vec3A::ZERO, 0);
+                    for x in x0..x1.min(lanes.len).min(kind.len()) {
+                        let id = ids[x];
+                        if id != last {
+                            last = id;
+                            t = &stris[(id as usize).min(spare)];
+                            ty = t.ny * (yc - t.y0);
+                            k = if id != NONE { KIND_DIRECT } else { KIND_BG };
+                            if t.look != run_look {
+                                run_look = t.look;
+                                runs.push((x as u32, run_look));
+                            }
+                        }
+                        let px = x as f32 + 0.5;
+                        let n = t.n0 + t.nx * (px - t.x0) + ty;
+                        if t.fold != NONE {
+                            lanes.set_normal(x, normal(t, n, px, yc));
+                        } else {
+                            lanes.set_normal(x, n);
+                        }
+                        kind[x] = k;
+                    }
                 } else {
-                    gather!(false);
+                    let mut out = row.gather_out(kind, runs);
+                    rows::gather(ids_ahead, stris, (x0, x1, yc), &mut out, avx2);
                 }
                 let row_flags: usize = fr.iter().map(|w| w.count_ones() as usize).sum();
                 comp.reserve(row_flags * s2);
@@ -560,20 +549,19 @@ impl Renderer {
                 let looks = RowLooks {
                     runs,
                     looks: &looks16,
-                    kind,
                 };
-                row.shade_runs(x0, x1, &looks);
-            }
-            let (ir, ig, ib) = (&row.ir[..wu], &row.ig[..wu], &row.ib[..wu]);
-            // Flagged pixels are overwritten below; background pixels read the
-            // background's entries at `BG_INDEX`.
-            let mask = shade::TABLE_LEN - 1;
-            let pixels = out[x0 * 3..x1 * 3].chunks_exact_mut(3);
-            let lanes = ir[x0..x1].iter().zip(&ig[x0..x1]).zip(&ib[x0..x1]);
-            for (o, ((&r, &g), &b)) in pixels.zip(lanes) {
-                o[0] = table[r as usize & mask];
-                o[1] = table[g as usize & mask];
-                o[2] = table[b as usize & mask];
+                row.shade_runs(x1, &looks);
+                // Flagged pixels are overwritten below; background pixels take the
+                // background's entries.
+                rows::encode(
+                    [&row.or, &row.og, &row.ob],
+                    kind,
+                    (x0, x1),
+                    table,
+                    table32,
+                    &mut out[x0 * 3..x1 * 3],
+                    avx2,
+                );
             }
             if nc > 0 {
                 comp.shade(0, nc);
@@ -592,13 +580,6 @@ impl Renderer {
         }
     }
 }
-
-const KIND_BG: u8 = 0;
-/// Where the row's encoding table holds the background's R, G and B (past the entries
-/// an index of [`Encoder::index`] can reach).
-const BG_INDEX: usize = shade::TABLE_LEN - 3;
-const KIND_DIRECT: u8 = 1;
-const KIND_EDGE: u8 = 2;
 
 /// The (unnormalised, perspective-weighted) normal of `t` at pixel position (x, y).
 #[inline(always)]
