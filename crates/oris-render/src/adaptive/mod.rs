@@ -37,15 +37,17 @@
 //!
 //! Sequences ([`Renderer::render_next`]): after stage 1 the projected vertices are
 //! compared with the previous frame's, and each band redraws only a rectangle (stages 2-6
-//! restricted to it, only the triangles reaching it set up); the rest of the frame keeps
-//! its bytes, which are the same as a full render's.
+//! restricted to it, only the triangles reaching it set up, those whose vertices did not
+//! change copied from the previous frame's set-up); the rest of the frame keeps its
+//! bytes, which are the same as a full render's.
 //!
 //! Module layout: [`parts`] finds the closed parts of a mesh; [`setup`] projects the
 //! vertices and sets up triangles (stages 1-2); [`coherence`] decides what a sequence
 //! frame redraws; [`visibility`] bins triangles and rasterises the pixel centres (stage
 //! 3); [`edges`] flags discontinuities and takes the coverage samples (stages 4-5);
-//! [`shading`] gathers and lights the pixels (stage 6); [`kernels`] holds the innermost
-//! loops with their AVX2 twins. This file holds the shared types, the constants and
+//! [`shading`] gathers and lights the pixels (stage 6), with the row's gather and sRGB
+//! encoding in [`rows`]; [`kernels`] holds the innermost loops of stages 3-4. The loops
+//! of `kernels` and `rows` have AVX2 twins giving the same bits. This file holds the shared types, the constants and
 //! [`Renderer`] itself.
 
 mod coherence;

@@ -81,7 +81,8 @@ pub(super) fn gather(
             && out.ny.len() >= x1 + 8
             && out.nz.len() >= x1 + 8
             && out.kind.len() >= x1 + 8
-            && !stris.is_empty(),
+            && !stris.is_empty()
+            && x1 < 1 << 22,
         "gather: lanes shorter than the row"
     );
     #[cfg(target_arch = "x86_64")]
@@ -188,8 +189,9 @@ mod simd {
     ) {
         // (Lengths checked by the caller: every slice reaches x1 + 8.)
         let spare = stris.len() - 1;
-        let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-        let half = _mm256_set1_ps(0.5);
+        // `i + 0.5` per lane: `c as f32 + (i + 0.5)` is `(c + i) as f32 + 0.5` exactly
+        // (every value involved is an integer or a half below 2^23).
+        let lane_half = _mm256_setr_ps(0.5, 1.5, 2.5, 3.5, 4.5, 5.5, 6.5, 7.5);
         let mut run_look = u8::MAX;
         let mut x = x0;
         while x < x1 {
@@ -234,10 +236,7 @@ mod simd {
             let mut c = x;
             while c < e {
                 // (x as f32 + 0.5) - x0, then n0 + nx d + ty per component.
-                let px = _mm256_add_ps(
-                    _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(c as i32), lane)),
-                    half,
-                );
+                let px = _mm256_add_ps(_mm256_set1_ps(c as f32), lane_half);
                 let d = _mm256_sub_ps(px, tx0);
                 let vx = _mm256_add_ps(_mm256_add_ps(n0x, _mm256_mul_ps(nxx, d)), tyx);
                 let vy = _mm256_add_ps(_mm256_add_ps(n0y, _mm256_mul_ps(nxy, d)), tyy);
