@@ -149,13 +149,17 @@ pub(super) fn encode(
             && words.len() == TABLE32_LEN,
         "encode: lanes shorter than the span"
     );
-    let mut done = lo;
+    // SAFETY: AVX2 is present (checked by the caller); the lengths were checked above.
     #[cfg(target_arch = "x86_64")]
-    if avx2 {
-        // SAFETY: AVX2 is present (checked by the caller); the lengths were checked above.
-        done = unsafe { simd::encode([or, og, ob], kind, (lo, hi), words, out) };
-    }
-    let _ = avx2; // only read on x86_64
+    let done = match avx2 {
+        true => unsafe { simd::encode([or, og, ob], kind, (lo, hi), words, out) },
+        false => lo,
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let done = {
+        let _ = (avx2, words); // only read on x86_64
+        lo
+    };
     let mask = TABLE_LEN - 1;
     let pixels = out[3 * (done - lo)..].chunks_exact_mut(3);
     for (x, o) in (done..hi).zip(pixels) {
