@@ -37,21 +37,24 @@
 //!
 //! Sequences ([`Renderer::render_next`]): after stage 1 the projected vertices are
 //! compared with the previous frame's, and each band redraws only a rectangle (stages 2-6
-//! restricted to it, only the triangles reaching it set up); the rest of the frame keeps
-//! its bytes, which are the same as a full render's.
+//! restricted to it, only the triangles reaching it set up, those whose vertices did not
+//! change copied from the previous frame's set-up); the rest of the frame keeps its
+//! bytes, which are the same as a full render's.
 //!
 //! Module layout: [`parts`] finds the closed parts of a mesh; [`setup`] projects the
 //! vertices and sets up triangles (stages 1-2); [`coherence`] decides what a sequence
 //! frame redraws; [`visibility`] bins triangles and rasterises the pixel centres (stage
 //! 3); [`edges`] flags discontinuities and takes the coverage samples (stages 4-5);
-//! [`shading`] gathers and lights the pixels (stage 6); [`kernels`] holds the innermost
-//! loops with their AVX2 twins. This file holds the shared types, the constants and
+//! [`shading`] gathers and lights the pixels (stage 6), with the row's gather and sRGB
+//! encoding in [`rows`]; [`kernels`] holds the innermost loops of stages 3-4. The loops
+//! of `kernels` and `rows` have AVX2 twins giving the same bits. This file holds the shared types, the constants and
 //! [`Renderer`] itself.
 
 mod coherence;
 mod edges;
 mod kernels;
 mod parts;
+mod rows;
 mod setup;
 mod shading;
 #[cfg(test)]
@@ -245,6 +248,8 @@ pub struct Renderer {
     fold_field: crate::folds::FoldField,
     fold_attrs: Vec<[f32; 5]>,
     topo: Vec<Topo>,
+    /// The set-up of the last frame, for the triangles that did not change since.
+    last_setup: setup::SetupCache,
     bins: Vec<Vec<u32>>,
     /// Per band, the inclusive pixel columns its triangles may touch.
     band_x: Vec<(i32, i32)>,
@@ -277,6 +282,8 @@ pub struct Renderer {
     /// The row's runs of one look: first column and look.
     runs: Vec<(u32, u8)>,
     bg_row: Vec<u8>,
+    /// The sRGB encoding tables with the background's entries.
+    tables: rows::Tables,
     focal_px: f32,
     /// The mesh's closed parts (recomputed when the triangle list changes).
     parts: std::sync::Arc<Parts>,
@@ -446,8 +453,11 @@ impl Renderer {
         }
         lap(&mut self.stage, 1);
         let rects = std::mem::take(&mut self.seq.rects);
-        self.setup(mesh, w, h, s, partial.then_some(&rects[..]));
+        let changed = std::mem::take(&mut self.seq.tri_changed);
+        let reuse = partial.then_some((&rects[..], &changed[..]));
+        self.setup(mesh, w, h, s, reuse, coherent);
         self.seq.rects = rects;
+        self.seq.tri_changed = changed;
         lap(&mut self.stage, 2);
         self.bin(h);
         lap(&mut self.stage, 3);
