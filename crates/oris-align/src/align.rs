@@ -226,12 +226,7 @@ pub fn align(
     }
     // the speaker's spread of each feature moved part of the way toward the model's, as
     // the frames are scored
-    let normalisation = match crate::spread::model_spread(model) {
-        Some(spread) if options.spread_strength > 0.0 => Some(
-            crate::spread::Normalisation::toward_model(frames, &spread, options.spread_strength),
-        ),
-        _ => None,
-    };
+    let normalisation = crate::spread::for_model(model, frames, options.spread_strength);
     if let Some(i) = words
         .iter()
         .position(|w| w.pronunciations.iter().all(|p| p.is_empty()))

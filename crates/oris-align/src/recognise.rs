@@ -12,7 +12,9 @@
 //! n-gram probability plus `insertion_log_prob`; the path starts after `<s>` and its score
 //! includes `</s>` when the model has them. With a trigram model the search is exact: each
 //! HMM is copied per preceding phone (the history the next phone's trigram needs), not
-//! approximated by the best incoming path's history as pocketsphinx does. Only the 3 senones
+//! approximated by the best incoming path's history as pocketsphinx does. The frames are
+//! scored with the speaker's spread moved `spread_strength` toward the model's
+//! ([`crate::spread`]), as forced alignment scores them. Only the 3 senones
 //! of each CI phone are scored (126 for en-us). Frames are scored in fixed chunks and the
 //! backtrace records that no live path can reach are dropped as the search goes, so memory
 //! does not grow with the length of the audio beyond the phones of the result. The result is
@@ -40,6 +42,10 @@ pub struct RecogniseOptions {
     /// language model, its `-pip` times `-lw` without one); negative values favour fewer,
     /// longer phones.
     pub insertion_log_prob: f32,
+    /// How far each feature's spread over the recording is moved toward the acoustic
+    /// model's before the frames are scored ([`crate::spread`]; 0 leaves them as they
+    /// are): [`crate::spread::STRENGTH`], as forced alignment has it.
+    pub spread_strength: f32,
 }
 
 impl Default for RecogniseOptions {
@@ -48,6 +54,7 @@ impl Default for RecogniseOptions {
             beam: 80.0,
             lm_weight: 2.0,
             insertion_log_prob: 0.65f32.ln(),
+            spread_strength: crate::spread::STRENGTH,
         }
     }
 }
@@ -178,9 +185,10 @@ pub fn recognise(
         });
     }
     let lp = Loop::new(model, lm, options);
+    let normalisation = crate::spread::for_model(model, frames, options.spread_strength);
     let mut result = Err(AlignError::NoPath);
     for beam in hmm::widening(options.beam) {
-        result = search(model, frames, &lp, beam);
+        result = search(model, frames, normalisation, &lp, beam);
         if result.is_ok() {
             break;
         }
@@ -208,6 +216,7 @@ pub fn recognise(
 fn search(
     model: &AcousticModel,
     frames: &[[f32; 39]],
+    normalisation: Option<crate::spread::Normalisation>,
     lp: &Loop,
     beam: f32,
 ) -> Result<(Vec<Entry>, f64), AlignError> {
@@ -230,7 +239,7 @@ fn search(
     let mut entry_lm = vec![0f32; n];
     let mut entries: Vec<Entry> = Vec::new();
     let mut offset = 0.0f64;
-    let mut scores = crate::score::RelativeScores::new(&scorer, frames);
+    let mut scores = crate::score::RelativeScores::normalised(&scorer, frames, normalisation);
     let mut exits: Vec<(u32, f32, u32)> = Vec::new();
 
     for t in 0..frames.len() {

@@ -130,6 +130,22 @@ impl Normalisation {
     }
 }
 
+/// The normalisation of `frames` toward `model`'s spread at `strength`, as every search
+/// (forced alignment, word and phone recognition) applies it as it scores the frames;
+/// `None` when `strength` is not above 0 or the model's streams are not 3 x 13 (the frames
+/// are then scored as they are).
+pub fn for_model(
+    model: &AcousticModel,
+    frames: &[[f32; DIM]],
+    strength: f32,
+) -> Option<Normalisation> {
+    if strength.is_nan() || strength <= 0.0 {
+        return None;
+    }
+    let spread = model_spread(model)?;
+    Some(Normalisation::toward_model(frames, &spread, strength))
+}
+
 /// The frames with each dimension's spread moved `strength` of the way (in log terms)
 /// toward `model`'s, about the utterance's own mean.
 pub fn toward_model(frames: &[[f32; DIM]], model: &[f64; DIM], strength: f32) -> Vec<[f32; DIM]> {

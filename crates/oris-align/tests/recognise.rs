@@ -250,9 +250,10 @@ fn the_acoustic_corpus_is_recognised_with_its_phones_and_boundaries() {
         return;
     };
     let name = "mfa-acoustic_corpus";
-    // measured: 93 of 203 reference phones (0.458), matched boundaries' median error 10 ms,
-    // 0.677 within 20 ms; pocketsphinx's own allphone search (-allphone_ci yes, -lw 2,
-    // beams 1e-20) gives 83 (0.409) and 0.53 on this recording
+    // measured: 98 of 203 reference phones (0.483), matched boundaries' median error 10 ms,
+    // 0.740 within 20 ms (without the speaker's spread normalised: 93, 0.458, 0.677);
+    // pocketsphinx's own allphone search (-allphone_ci yes, -lw 2, beams 1e-20) gives 83
+    // (0.409) and 0.53 on this recording
     let r = run(m, Some(&lm), name, &RecogniseOptions::default());
     report("phone trigram", &r);
     let a = &r.agreement;
@@ -261,7 +262,8 @@ fn the_acoustic_corpus_is_recognised_with_its_phones_and_boundaries() {
     assert!(a.median() <= 0.015, "{}", a.median());
     assert!(a.within(0.02) >= 0.6, "{}", a.within(0.02));
     assert!((150..=230).contains(&r.phones), "{}", r.phones);
-    // without a language model: measured 91 (0.448), median 10 ms, 0.654 within 20 ms
+    // without a language model: measured 95 (0.468), median 20 ms, 0.653 within 20 ms
+    // (without the speaker's spread: 91, 10 ms, 0.654)
     let r = run(m, None, name, &RecogniseOptions::default());
     report("no language model", &r);
     assert!(r.agreement.matched >= 80, "{}", r.agreement.matched);
@@ -278,6 +280,29 @@ fn the_acoustic_corpus_is_recognised_with_its_phones_and_boundaries() {
     let narrow = recognise(m, &frames, Some(&lm), &RecogniseOptions::default()).unwrap();
     let unpruned = recognise(m, &frames, Some(&lm), &wide).unwrap();
     assert_eq!(narrow, unpruned);
+}
+
+/// The speaker's spread normalised (`RecogniseOptions::spread_strength`, as forced
+/// alignment has it) is what makes the phones of the recording with a cold come out better.
+#[test]
+fn the_cold_recording_has_more_phones_right_with_the_speakers_spread_normalised() {
+    let Some((m, lm)) = model_and_lm() else {
+        return;
+    };
+    let r = run(
+        m,
+        Some(&lm),
+        "mfa-cold_corpus",
+        &RecogniseOptions::default(),
+    );
+    report("mfa-cold_corpus", &r);
+    let a = &r.agreement;
+    // measured: 59 of 215 reference phones (0.274), median 20 ms, 0.508 within 20 ms; with
+    // the frames scored as they are (strength 0, the search before): 48 (0.223), median
+    // 90 ms, 0.333 within 20 ms
+    assert_eq!(a.reference_phones, 215);
+    assert!(a.matched >= 54, "{} of 215", a.matched);
+    assert!(a.within(0.02) >= 0.42, "{}", a.within(0.02));
 }
 
 #[test]
@@ -313,11 +338,28 @@ fn sweep_options() {
         "praatio-bobby",
         "praatio-mary",
     ];
-    for lw in [0.0f32, 0.8, 2.0, 4.0, 6.5] {
-        for ins in [0.65f32.ln(), -3.0, -6.0] {
+    // ORIS_RECOGNISE_SPREAD sets the speaker spread's strength; ORIS_RECOGNISE_DEFAULT=1
+    // runs the default weight and insertion only, and prints every recording
+    let spread = std::env::var("ORIS_RECOGNISE_SPREAD")
+        .ok()
+        .and_then(|v| v.parse::<f32>().ok())
+        .unwrap_or(RecogniseOptions::default().spread_strength);
+    let only_default = std::env::var("ORIS_RECOGNISE_DEFAULT").as_deref() == Ok("1");
+    let d = RecogniseOptions::default();
+    let (lws, inss) = if only_default {
+        (vec![d.lm_weight], vec![d.insertion_log_prob])
+    } else {
+        (
+            vec![0.0f32, 0.8, 2.0, 4.0, 6.5],
+            vec![0.65f32.ln(), -3.0, -6.0],
+        )
+    };
+    for &lw in &lws {
+        for &ins in &inss {
             let o = RecogniseOptions {
                 lm_weight: lw,
                 insertion_log_prob: ins,
+                spread_strength: spread,
                 ..Default::default()
             };
             let runs: Vec<Run> = names
@@ -329,6 +371,11 @@ fn sweep_options() {
                 phones: runs.iter().map(|r| r.phones).sum(),
                 frames: runs.iter().map(|r| r.frames).sum(),
             };
+            if only_default {
+                for (n, r) in names.iter().zip(&runs) {
+                    report(&format!("spread {spread} {n}"), r);
+                }
+            }
             report(&format!("lw {lw} ins {ins:.2} acoustic"), &runs[0]);
             report(&format!("lw {lw} ins {ins:.2} pooled"), &pooled);
         }

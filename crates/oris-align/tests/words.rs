@@ -201,6 +201,9 @@ fn word_error_rates() {
     if let Some(v) = env("ORIS_WORDS_MAXWPF") {
         options.max_words = v as usize;
     }
+    if let Some(v) = env("ORIS_WORDS_SPREAD") {
+        options.spread_strength = v;
+    }
     println!("{options:?}");
     let (mut e, mut n, mut s, mut a) = (0, 0, 0.0, 0.0);
     let only = std::env::var("ORIS_WORDS_ONLY").ok();
@@ -236,12 +239,13 @@ fn word_error_rates() {
 fn a_clean_studio_recording_is_recognised_in_order_over_all_its_frames() {
     let Some(w) = words() else { return };
     let options = WordOptions::default();
-    for (name, bound) in [("praatio-mary", 0.5), ("mfa-acoustic_corpus", 0.7)] {
+    for (name, bound) in [("praatio-mary", 0.5), ("mfa-acoustic_corpus", 0.55)] {
         let dir = repo("tests/data/alignment");
         let reference = textgrid_words(&dir.join(format!("{name}.TextGrid")));
         let r = run(w, &dir.join(format!("{name}.wav")), &reference, &options);
-        // measured: praatio-mary no errors ("mary rolled the barrel"; pocketsphinx 5: "mary
-        // roll the barrel"), mfa-acoustic_corpus 35 of 58 (pocketsphinx 5: 26)
+        // measured: praatio-mary 1 error ("mary rolled a barrel"; none without the
+        // speaker's spread normalised; pocketsphinx 5: "mary roll the barrel"),
+        // mfa-acoustic_corpus 27 of 58 (35 without the spread; pocketsphinx 5: 26)
         assert!(r.wer() <= bound, "{name}: WER {:.2}: {:?}", r.wer(), r.hyp);
         // the words and fillers follow each other and cover every frame
         assert_eq!(r.result.first().unwrap().start, 0, "{name}");
@@ -254,6 +258,23 @@ fn a_clean_studio_recording_is_recognised_in_order_over_all_its_frames() {
             assert!(x.score <= 0.0 && x.score.is_finite(), "{name}: {x:?}");
         }
     }
+}
+
+/// The speaker's spread normalised (`WordOptions::spread_strength`, as forced alignment
+/// has it) is what makes the words of the recording with a cold come out better.
+#[test]
+fn the_cold_recording_is_recognised_better_with_the_speakers_spread_normalised() {
+    let Some(w) = words() else { return };
+    let name = "mfa-cold_corpus";
+    let dir = repo("tests/data/alignment");
+    let reference = textgrid_words(&dir.join(format!("{name}.TextGrid")));
+    let wav = dir.join(format!("{name}.wav"));
+    let r = run(w, &wav, &reference, &WordOptions::default());
+    // measured: 50 errors of 64 (78.1%); 60 (93.8%) with the frames scored as they are
+    // (strength 0, the search before); pocketsphinx 5's three passes: 58
+    assert_eq!(r.words, 64);
+    assert!(r.errors <= 54, "{name}: {} errors: {:?}", r.errors, r.hyp);
+    assert_eq!(r.result.last().unwrap().end, r.frames, "{name}");
 }
 
 #[test]

@@ -794,7 +794,9 @@ fn a_recording_without_its_words_has_its_phones_recognised() {
     );
     assert!(o.status.success(), "{}", err(&o));
     assert!(err(&o).contains("phone trigrams"), "{}", err(&o));
-    // measured: 93 of 203 phones matched (pocketsphinx 5's allphone search: 83), median 10 ms
+    // measured: 97 of 203 phones matched, median 10 ms, 74.7% within 20 ms (93 and 68.3%
+    // before the speaker's spread was normalised in recognition; pocketsphinx 5's allphone
+    // search: 83)
     let s = String::from_utf8_lossy(&o.stdout);
     let matched = matched_phones(&o);
     assert!(matched >= 85, "{s}");
@@ -848,7 +850,8 @@ fn a_recording_without_its_words_has_its_words_recognised() {
         text.contains("xmax = 26.723"),
         "the tiers cover the recording"
     );
-    // measured: 36 errors of the 58 reference words (62.1%; pocketsphinx 5's three passes: 26)
+    // measured: 27 errors of the 58 reference words (46.6%; 36 before the speaker's spread
+    // was normalised in recognition; pocketsphinx 5's three passes: 26)
     let truth: Vec<String> = tier(&reference, "words")
         .into_iter()
         .map(|w| w.2.to_lowercase())
@@ -856,9 +859,9 @@ fn a_recording_without_its_words_has_its_words_recognised() {
         .collect();
     let truth: Vec<&str> = truth.iter().map(String::as_str).collect();
     let wer = oris::align::compare::word_errors(&truth, &said) as f64 / truth.len() as f64;
-    assert!(wer <= 0.7, "WER {wer:.3}: {said:?}");
-    // the phones of the words heard: 133 of the 203 reference phones matched (the phone
-    // loop: 93), median 10 ms
+    assert!(wer <= 0.55, "WER {wer:.3}: {said:?}");
+    // the phones of the words heard: 139 of the 203 reference phones matched (133 before the
+    // spread in recognition; the phone loop: 97), median 10 ms, 86.3% within 20 ms
     let s = String::from_utf8_lossy(&o.stdout);
     let matched = matched_phones(&o);
     assert!(matched >= 120, "{s}");

@@ -18,7 +18,9 @@
 //! of the best path into the tree does not decide the word's trigram. Fillers are
 //! transparent to the language model's history. Pruning: `beam` on every state, `phone_beam`
 //! on leaving a phone, `word_beam` on word ends, and at most `max_hmms` phone HMMs a frame
-//! (the best); one word end per pronunciation and frame is kept. The result's score includes
+//! (the best); one word end per pronunciation and frame is kept. The frames are scored with
+//! the speaker's spread moved `spread_strength` toward the model's ([`crate::spread`]), as
+//! forced alignment scores them. The result's score includes
 //! `</s>`. Word-end records that no live path can reach are dropped as the search goes, so
 //! memory does not grow with the length of the audio beyond the words of the result; all
 //! senones are scored, in chunks of frames. Same input, same output.
@@ -35,6 +37,7 @@ use crate::lextree::LexTree;
 use crate::lm::NgramModel;
 use crate::model::AcousticModel;
 use crate::score::{RelativeScores, SenoneScorer};
+use crate::spread::Normalisation;
 
 /// Frames between sweeps of unreachable word-end records.
 const SWEEP: usize = 256;
@@ -70,6 +73,10 @@ pub struct WordOptions {
     pub max_hmms: usize,
     /// The most word ends kept a frame, the best (`-maxwpf`): 20.
     pub max_words: usize,
+    /// How far each feature's spread over the recording is moved toward the acoustic
+    /// model's before the frames are scored ([`crate::spread`]; 0 leaves them as they
+    /// are): [`crate::spread::STRENGTH`], as forced alignment has it.
+    pub spread_strength: f32,
 }
 
 impl Default for WordOptions {
@@ -84,6 +91,7 @@ impl Default for WordOptions {
             filler_log_prob: 1e-8f32.ln(),
             max_hmms: 30_000,
             max_words: 20,
+            spread_strength: crate::spread::STRENGTH,
         }
     }
 }
@@ -121,6 +129,7 @@ pub fn recognise_words(
     }
     let senones: Vec<u16> = (0..model.mdef.n_senones().min(usize::from(u16::MAX)) as u16).collect();
     let scorer = SenoneScorer::new(model, &senones);
+    let normalisation = crate::spread::for_model(model, frames, options.spread_strength);
     let mut result = Err(AlignError::NoPath);
     for beam in hmm::widening(options.beam) {
         let o = WordOptions {
@@ -129,7 +138,7 @@ pub fn recognise_words(
             word_beam: options.word_beam * (beam / options.beam),
             ..*options
         };
-        result = Search::new(model, lm, tree, &o).run(&scorer, frames);
+        result = Search::new(model, lm, tree, &o).run(&scorer, frames, normalisation);
         if result.is_ok() {
             break;
         }
@@ -260,11 +269,12 @@ impl<'a> Search<'a> {
         mut self,
         scorer: &SenoneScorer,
         frames: &[[f32; 39]],
+        normalisation: Option<Normalisation>,
     ) -> Result<Vec<RecognisedWord>, AlignError> {
         let tree = self.tree;
         let transitions = &self.model.transitions;
         let n_vocab = tree.vocabulary.len();
-        let mut scores = RelativeScores::new(scorer, frames);
+        let mut scores = RelativeScores::normalised(scorer, frames, normalisation);
         self.enter_all(0, 0.0);
         let mut cur: Vec<u32> = Vec::new();
         let mut tops: Vec<f32> = Vec::new();
