@@ -250,8 +250,9 @@ fn the_acoustic_corpus_is_recognised_with_its_phones_and_boundaries() {
         return;
     };
     let name = "mfa-acoustic_corpus";
-    // measured: 98 of 203 reference phones (0.483), matched boundaries' median error 10 ms,
-    // 0.740 within 20 ms (without the speaker's spread normalised: 93, 0.458, 0.677);
+    // measured: 101 of 203 reference phones (0.498), matched boundaries' median error 10 ms,
+    // 0.688 within 20 ms (without the speaker's spread normalised: 93, 0.458, 0.677; at
+    // forced alignment's strength 0.35: 98, 0.740);
     // pocketsphinx's own allphone search (-allphone_ci yes, -lw 2, beams 1e-20) gives 83
     // (0.409) and 0.53 on this recording
     let r = run(m, Some(&lm), name, &RecogniseOptions::default());
@@ -262,7 +263,7 @@ fn the_acoustic_corpus_is_recognised_with_its_phones_and_boundaries() {
     assert!(a.median() <= 0.015, "{}", a.median());
     assert!(a.within(0.02) >= 0.6, "{}", a.within(0.02));
     assert!((150..=230).contains(&r.phones), "{}", r.phones);
-    // without a language model: measured 95 (0.468), median 20 ms, 0.653 within 20 ms
+    // without a language model: measured 103 (0.507), median 20 ms, 0.607 within 20 ms
     // (without the speaker's spread: 91, 10 ms, 0.654)
     let r = run(m, None, name, &RecogniseOptions::default());
     report("no language model", &r);
@@ -282,8 +283,8 @@ fn the_acoustic_corpus_is_recognised_with_its_phones_and_boundaries() {
     assert_eq!(narrow, unpruned);
 }
 
-/// The speaker's spread normalised (`RecogniseOptions::spread_strength`, as forced
-/// alignment has it) is what makes the phones of the recording with a cold come out better.
+/// The speaker's spread normalised (`RecogniseOptions::spread_strength`) is what makes the
+/// phones of the recording with a cold come out better.
 #[test]
 fn the_cold_recording_has_more_phones_right_with_the_speakers_spread_normalised() {
     let Some((m, lm)) = model_and_lm() else {
@@ -297,12 +298,12 @@ fn the_cold_recording_has_more_phones_right_with_the_speakers_spread_normalised(
     );
     report("mfa-cold_corpus", &r);
     let a = &r.agreement;
-    // measured: 59 of 215 reference phones (0.274), median 20 ms, 0.508 within 20 ms; with
+    // measured: 72 of 215 reference phones (0.335), median 20 ms, 0.528 within 20 ms; with
     // the frames scored as they are (strength 0, the search before): 48 (0.223), median
-    // 90 ms, 0.333 within 20 ms
+    // 90 ms, 0.333 within 20 ms; at forced alignment's strength 0.35: 59, 20 ms, 0.508
     assert_eq!(a.reference_phones, 215);
-    assert!(a.matched >= 54, "{} of 215", a.matched);
-    assert!(a.within(0.02) >= 0.42, "{}", a.within(0.02));
+    assert!(a.matched >= 62, "{} of 215", a.matched);
+    assert!(a.within(0.02) >= 0.45, "{}", a.within(0.02));
 }
 
 #[test]

@@ -794,7 +794,7 @@ fn a_recording_without_its_words_has_its_phones_recognised() {
     );
     assert!(o.status.success(), "{}", err(&o));
     assert!(err(&o).contains("phone trigrams"), "{}", err(&o));
-    // measured: 97 of 203 phones matched, median 10 ms, 74.7% within 20 ms (93 and 68.3%
+    // measured: 100 of 203 phones matched, median 10 ms, 69.5% within 20 ms (93 and 68.3%
     // before the speaker's spread was normalised in recognition; pocketsphinx 5's allphone
     // search: 83)
     let s = String::from_utf8_lossy(&o.stdout);
@@ -861,7 +861,7 @@ fn a_recording_without_its_words_has_its_words_recognised() {
     let wer = oris::align::compare::word_errors(&truth, &said) as f64 / truth.len() as f64;
     assert!(wer <= 0.55, "WER {wer:.3}: {said:?}");
     // the phones of the words heard: 139 of the 203 reference phones matched (133 before the
-    // spread in recognition; the phone loop: 97), median 10 ms, 86.3% within 20 ms
+    // spread in recognition; the phone loop: 100), median 10 ms, 86.3% within 20 ms
     let s = String::from_utf8_lossy(&o.stdout);
     let matched = matched_phones(&o);
     assert!(matched >= 120, "{s}");
