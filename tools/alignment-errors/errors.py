@@ -11,7 +11,7 @@ Needs numpy (Debian python3-numpy).
 """
 import sys, os
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'alignment-landmarks'))
-from lm import D, NAMES, phones, base as sampa_base, read_textgrid, tier, MAP
+from lm import D, NAMES, phones, base as sampa_base, read_textgrid, tier, MAP, match
 import numpy as np
 
 # lm.py's label map reads SAMPA (promo-mary1's "D" is DH); for the ARPAbet references "D" is D
@@ -25,23 +25,6 @@ def base_of(name):
         b = ''.join(c for c in l if c.isascii() and c.isalpha()).upper()
         return None if b in ('', 'SIL', 'SP', 'PAU', 'SPN', 'NSN') else b
     return base
-
-def match(r, h, base):
-    """lm.py's edit-distance matching with the reference's own label map."""
-    r = [(x, base(x[2])) for x in r]; r = [x for x in r if x[1]]
-    h = [(x, base(x[2])) for x in h]; h = [x for x in h if x[1]]
-    n, m = len(r), len(h)
-    d = np.zeros((n+1, m+1), int); d[:, 0] = range(n+1); d[0, :] = range(m+1)
-    for i in range(1, n+1):
-        for j in range(1, m+1):
-            d[i, j] = min(d[i-1, j-1] + (0 if r[i-1][1] == h[j-1][1] else 2), d[i-1, j]+1, d[i, j-1]+1)
-    pairs = []; i, j = n, m
-    while i > 0 and j > 0:
-        if r[i-1][1] == h[j-1][1] and d[i, j] == d[i-1, j-1]: pairs.append((r[i-1], h[j-1])); i -= 1; j -= 1
-        elif d[i, j] == d[i-1, j]+1: i -= 1
-        elif d[i, j] == d[i, j-1]+1: j -= 1
-        else: i -= 1; j -= 1
-    return pairs[::-1]
 
 FILLERS = {'uh', 'um', 'er', 'hmm', 'erm', 'mm', 'ah'}
 NOISE = {'<vocnoise>', '<noise>', '[noise]', '<cough>', 'spn', '<unk>'}

@@ -26,9 +26,12 @@ def base(l):
 def phones(path):
     return [(a,b,l) for a,b,l in tier(read_textgrid(path), prefer=("phones","phone"))]
 
-def match(r, h):
-    r = [(x, base(x[2])) for x in r]; r = [x for x in r if x[1]]
-    h = [(x, base(x[2])) for x in h]; h = [x for x in h if x[1]]
+def match(r, h, label=None):
+    """Reference and hypothesis phones paired by edit distance on their base labels
+    (`label`, by default `base`)."""
+    label = label or base
+    r = [(x, label(x[2])) for x in r]; r = [x for x in r if x[1]]
+    h = [(x, label(x[2])) for x in h]; h = [x for x in h if x[1]]
     n, m = len(r), len(h)
     d = np.zeros((n+1, m+1), int); d[:,0] = range(n+1); d[0,:] = range(m+1)
     for i in range(1,n+1):

@@ -22,20 +22,7 @@ const DICT: &str = "/usr/share/pocketsphinx/model/en-us/cmudict-en-us.dict";
 
 /// The dictionary's pronunciations of the LM's words.
 fn dictionary(m: &AcousticModel, lm: &NgramModel) -> Vec<Pronunciation> {
-    let text = std::fs::read_to_string(DICT).unwrap();
-    let mut out = Vec::new();
-    for line in text.lines() {
-        let mut it = line.split_whitespace();
-        let Some(head) = it.next() else { continue };
-        let Some(id) = lm.word(head.split('(').next().unwrap()) else {
-            continue;
-        };
-        let phones: Option<Vec<u16>> = it.map(|p| m.mdef.ci_phone(p)).collect();
-        if let Some(phones) = phones {
-            out.push(Pronunciation { word: id, phones });
-        }
-    }
-    out
+    oris_align::lextree::sphinx_dictionary(&std::fs::read_to_string(DICT).unwrap(), m, lm)
 }
 
 /// The samples of a 16-bit PCM mono WAV in [-1, 1], and its rate.

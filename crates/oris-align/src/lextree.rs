@@ -36,6 +36,24 @@ pub struct Pronunciation {
     pub phones: Vec<u16>,
 }
 
+/// The pronunciations of a CMU Sphinx dictionary (`cmudict-en-us.dict`: a word, `(2)` and
+/// so on for its variants, then its phones) for the words of `lm`, as CI phones of `model`;
+/// words the model lacks a phone of, and lines without phones, are left out.
+pub fn sphinx_dictionary(text: &str, model: &AcousticModel, lm: &NgramModel) -> Vec<Pronunciation> {
+    let mut out = Vec::new();
+    for line in text.lines() {
+        let mut it = line.split_whitespace();
+        let Some(head) = it.next() else { continue };
+        let word = head.split('(').next().unwrap_or(head);
+        let Some(id) = lm.word(word) else { continue };
+        let phones: Option<Vec<u16>> = it.map(|p| model.mdef.ci_phone(p)).collect();
+        if let Some(phones) = phones.filter(|p| !p.is_empty()) {
+            out.push(Pronunciation { word: id, phones });
+        }
+    }
+    out
+}
+
 /// A node of the tree: one phone HMM.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Node {

@@ -273,15 +273,7 @@ impl Drop for Scratch {
     }
 }
 
-const FILES: [&str; 7] = [
-    "mdef",
-    "means",
-    "variances",
-    "sendump",
-    "transition_matrices",
-    "feat.params",
-    "noisedict",
-];
+use oris_align::model::MODEL_FILES as FILES;
 
 #[test]
 fn truncated_and_corrupt_files_are_errors_naming_the_file() {

@@ -83,25 +83,29 @@ fn agreement_of(s: &str) -> (f64, f64, f64, f64) {
     )
 }
 
-fn align(name: &str) -> Output {
+/// `oris align` of a reference recording with `extra` options, written to `out` and scored
+/// against the recording's reference TextGrid; it must succeed.
+fn align_scored(name: &str, extra: &[&str], out: &Path) -> Output {
     let wav = repo(&format!("tests/data/alignment/{name}.wav"));
     let reference = repo(&format!("tests/data/alignment/{name}.TextGrid"));
-    let out = tmp(&format!("{name}.TextGrid"));
-    let o = oris(
-        &[
-            "align",
-            wav.to_str().unwrap(),
-            "--text",
-            reference.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--reference",
-            reference.to_str().unwrap(),
-        ],
-        &[],
-    );
+    let mut args = vec!["align", wav.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    args.extend([
+        "-o",
+        out.to_str().unwrap(),
+        "--reference",
+        reference.to_str().unwrap(),
+    ]);
+    let o = oris(&args, &[]);
     assert!(o.status.success(), "{name}: {}", err(&o));
     o
+}
+
+/// A reference recording aligned to its own reference's words.
+fn align(name: &str) -> Output {
+    let reference = repo(&format!("tests/data/alignment/{name}.TextGrid"));
+    let out = tmp(&format!("{name}.TextGrid"));
+    align_scored(name, &["--text", reference.to_str().unwrap()], &out)
 }
 
 #[test]
@@ -776,23 +780,8 @@ fn a_recording_without_its_words_has_its_phones_recognised() {
     if !have_model() {
         return;
     }
-    let wav = repo("tests/data/alignment/mfa-acoustic_corpus.wav");
-    let reference = repo("tests/data/alignment/mfa-acoustic_corpus.TextGrid");
     let out = tmp("recognised.TextGrid");
-    let o = oris(
-        &[
-            "align",
-            wav.to_str().unwrap(),
-            "--recognise",
-            "phones",
-            "-o",
-            out.to_str().unwrap(),
-            "--reference",
-            reference.to_str().unwrap(),
-        ],
-        &[],
-    );
-    assert!(o.status.success(), "{}", err(&o));
+    let o = align_scored("mfa-acoustic_corpus", &["--recognise", "phones"], &out);
     assert!(err(&o).contains("phone trigrams"), "{}", err(&o));
     // measured: 100 of 203 phones matched, median 10 ms, 69.5% within 20 ms (93 and 68.3%
     // before the speaker's spread was normalised in recognition; pocketsphinx 5's allphone
@@ -817,18 +806,7 @@ fn a_recording_without_its_words_has_its_words_recognised() {
     let wav = repo("tests/data/alignment/mfa-acoustic_corpus.wav");
     let reference = repo("tests/data/alignment/mfa-acoustic_corpus.TextGrid");
     let out = tmp("recognised-words.TextGrid");
-    let o = oris(
-        &[
-            "align",
-            wav.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--reference",
-            reference.to_str().unwrap(),
-        ],
-        &[],
-    );
-    assert!(o.status.success(), "{}", err(&o));
+    let o = align_scored("mfa-acoustic_corpus", &[], &out);
     assert!(err(&o).contains("words recognised with"), "{}", err(&o));
     // the words in time order, over the whole recording
     let words = tier(&out, "words");
@@ -898,15 +876,7 @@ fn a_damaged_model_is_refused_naming_its_file() {
     }
     let dir = tmp("damaged-model");
     std::fs::create_dir_all(&dir).unwrap();
-    for f in [
-        "mdef",
-        "means",
-        "variances",
-        "sendump",
-        "transition_matrices",
-        "feat.params",
-        "noisedict",
-    ] {
+    for f in oris::align::model::MODEL_FILES {
         std::fs::copy(
             Path::new(oris::recording::DEBIAN_MODEL).join(f),
             dir.join(f),
@@ -999,15 +969,7 @@ fn without_the_word_model_phones_are_recognised_and_the_package_named() {
     // the acoustic model alone, with no en-us.lm.bin beside it
     let dir = tmp("model-without-lm").join("en-us");
     std::fs::create_dir_all(&dir).unwrap();
-    for f in [
-        "mdef",
-        "means",
-        "variances",
-        "sendump",
-        "transition_matrices",
-        "feat.params",
-        "noisedict",
-    ] {
+    for f in oris::align::model::MODEL_FILES {
         let to = dir.join(f);
         if !to.exists() {
             std::os::unix::fs::symlink(Path::new(oris::recording::DEBIAN_MODEL).join(f), &to)

@@ -28,6 +28,17 @@ pub use tmat::{Transition, N_EMIT_STATE, TRANSITION_FLOOR};
 /// Where Debian's `pocketsphinx-en-us` package puts the en-us model.
 pub const DEBIAN_MODEL_DIR: &str = "/usr/share/pocketsphinx/model/en-us/en-us";
 
+/// The files of a model folder that [`AcousticModel::load`] reads, in the order it reads them.
+pub const MODEL_FILES: [&str; 7] = [
+    "mdef",
+    "means",
+    "variances",
+    "sendump",
+    "transition_matrices",
+    "feat.params",
+    "noisedict",
+];
+
 /// Length of the feature vector the model's streams cover (13 cepstra, deltas, double deltas).
 pub const FEATURE_LEN: usize = 39;
 
