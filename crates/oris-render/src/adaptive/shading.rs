@@ -454,7 +454,10 @@ impl Renderer {
                 let spare = stris.len() - 1;
                 runs.clear();
                 if band_folds {
-                    // The plain loop with the folds' tilt where a triangle has folds.
+                    // The plain loop with the folds' tilt where a triangle has folds. (Not
+                    // `rows::gather` and then a tilt pass over the row: measured, that is
+                    // 0.1 G more for the say benchmark, the second pass costing more than
+                    // the vector gather saves.)
                     let mut lanes = row.slices(wu);
                     let mut run_look = u8::MAX;
                     // The triangle, its row term of the normal (`normal_at` with the same
