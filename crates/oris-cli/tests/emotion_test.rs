@@ -22,14 +22,14 @@ fn key(dir: &Path) -> Vec<Vec<String>> {
 }
 
 /// Stand-ins for the experimenter's photographs: a PNG for happiness (100 x 50) and a JPEG
-/// for anger (60 x 60), and a text file that is not one of the emotions.
+/// for anger (60 x 60, named in capitals as cameras do), and a text file that is not one of the emotions.
 fn photographs(dir: &Path) {
     std::fs::create_dir_all(dir).unwrap();
     image::RgbImage::from_pixel(100, 50, image::Rgb([200, 40, 40]))
         .save(dir.join("happiness.png"))
         .unwrap();
     image::RgbImage::from_pixel(60, 60, image::Rgb([40, 40, 200]))
-        .save(dir.join("anger.jpg"))
+        .save(dir.join("anger.JPG"))
         .unwrap();
     std::fs::write(dir.join("notes.txt"), "not a photograph").unwrap();
 }
@@ -158,6 +158,19 @@ fn the_emotion_test_shows_every_emotion_and_scores_the_names_given() {
         "happiness,0.0,0.0,0.0,0.0,100.0,0.0,0.0,0.0"
     );
     assert!(String::from_utf8_lossy(&o.stdout).contains("fear 0%"));
+    // the plot leaves room for the names: every circle right of the row labels' column
+    // (the longest name, "happiness", needs about 70 pixels at 14 px)
+    let svg = std::fs::read_to_string(dir.join("cm.svg")).unwrap();
+    let leftmost = svg
+        .split("<circle cx=\"")
+        .skip(1)
+        .map(|r| r.split('"').next().unwrap().parse::<f64>().unwrap())
+        .fold(f64::INFINITY, f64::min);
+    assert!(leftmost > 80.0 + 28.0, "{leftmost}");
+    assert!(
+        svg.contains("text-anchor=\"end\">happiness</text>"),
+        "{svg}"
+    );
     // an answer that is not an emotion names the file, the line and the classes
     let o = score(
         &dir,

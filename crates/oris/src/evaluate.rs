@@ -433,15 +433,35 @@ impl Confusion {
             );
         }
         let cell = 56.0;
-        let size = cell * (classes.len() as f64 + 1.5);
-        let mut svg = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{size}\" height=\"{}\" font-family=\"sans-serif\" font-size=\"14\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"8\" y=\"18\">Confusion matrix ({what}): rows shown, columns answered; circle area = share</text>\n", size + 20.0);
+        // Room for the labels: a cell for letters (the viseme test's a..h); for names (the
+        // emotion test's) as much as the longest needs, the column names slanted.
+        let longest = classes.iter().map(|c| c.chars().count()).max().unwrap_or(1) as f64;
+        let named = longest > 2.0;
+        let (left, top) = if named {
+            (7.5 * longest + 16.0, 5.5 * longest + 40.0)
+        } else {
+            (cell, cell)
+        };
+        let n = classes.len() as f64;
+        let (width, height) = (left + cell * (n + 0.5), top + cell * (n + 0.5));
+        let mut svg = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0}\" height=\"{:.0}\" font-family=\"sans-serif\" font-size=\"14\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"8\" y=\"18\">Confusion matrix ({what}): rows shown, columns answered; circle area = share</text>\n", width.max(560.0), height + 20.0);
+        let centre = |i: usize| {
+            (
+                left + cell * (i as f64 + 0.5),
+                top + cell * (i as f64 + 0.5),
+            )
+        };
         for (i, c) in classes.iter().enumerate() {
-            let x = cell * (i as f64 + 1.5);
-            svg += &format!("<text x=\"{x:.0}\" y=\"{:.0}\" text-anchor=\"middle\">{c}</text>\n<text x=\"{:.0}\" y=\"{:.0}\" text-anchor=\"middle\">{c}</text>\n", cell * 0.9, cell * 0.6, x + 5.0);
+            let (x, y) = centre(i);
+            svg += &if named {
+                format!("<text x=\"{x:.0}\" y=\"{:.0}\" transform=\"rotate(-45 {x:.0} {:.0})\">{c}</text>\n<text x=\"{:.0}\" y=\"{:.0}\" text-anchor=\"end\">{c}</text>\n", top - 8.0, top - 8.0, left - 10.0, y + 5.0)
+            } else {
+                format!("<text x=\"{x:.0}\" y=\"{:.0}\" text-anchor=\"middle\">{c}</text>\n<text x=\"{:.0}\" y=\"{:.0}\" text-anchor=\"middle\">{c}</text>\n", cell * 0.9, cell * 0.6, y + 5.0)
+            };
         }
         for (r, row) in pct.iter().enumerate() {
             for (c, v) in row.iter().enumerate() {
-                let (x, y) = (cell * (c as f64 + 1.5), cell * (r as f64 + 1.5));
+                let (x, y) = (centre(c).0, centre(r).1);
                 let radius = (v / 100.0).sqrt() * cell * 0.45;
                 if *v > 0.0 {
                     svg += &format!("<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{radius:.1}\" fill=\"#8aa9d6\" stroke=\"#2c5aa0\"/>\n");

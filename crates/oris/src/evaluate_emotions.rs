@@ -5,10 +5,11 @@
 //!
 //! - Each emotion (neutral included) is rendered at one intensity from each view asked for,
 //!   `repeats` times, in a seeded random order (`stimulus_NN.png`).
-//! - With a folder of photographs (`<emotion>.png` or `.jpg`, e.g. `happiness.jpg`; the
-//!   experimenter's own, oris ships none), every still of an emotion that has one is shown
-//!   with a photograph on its right: of the same emotion on even repeats, of another
-//!   emotion (drawn with the seed) on odd ones, so that "same expression?" has both answers.
+//! - With a folder of photographs (`<emotion>.png`, `.jpg` or `.jpeg`, in any case, e.g.
+//!   `happiness.jpg`; the experimenter's own, oris ships none), every still of an emotion
+//!   that has one is shown with a photograph on its right: of the same emotion on even
+//!   repeats, of another emotion (drawn with the seed) on odd ones, so that "same
+//!   expression?" has both answers.
 //! - `key.csv` (stimulus, class, intensity, view, photo), `responses.csv` to fill in
 //!   (subject, stimulus, answer, same), `classes.txt` (the names people may answer, one a
 //!   line) and `instructions.txt`. [`crate::evaluate::score`] reads them back: the
@@ -39,7 +40,7 @@ pub struct EmotionTest {
     pub seed: u64,
     /// Size of a render, pixels.
     pub size: (u32, u32),
-    /// A folder of photographs, `<emotion>.png` or `.jpg`.
+    /// A folder of photographs, `<emotion>.png`, `.jpg` or `.jpeg` (in any case).
     pub photos: Option<PathBuf>,
 }
 
@@ -56,8 +57,8 @@ impl Default for EmotionTest {
     }
 }
 
-/// The extensions a photograph may have, in the order they are looked for.
-const PHOTO_EXTENSIONS: [&str; 4] = ["png", "jpg", "jpeg", "PNG"];
+/// The extensions a photograph may have (in any case), in the order they are looked for.
+const PHOTO_EXTENSIONS: [&str; 3] = ["png", "jpg", "jpeg"];
 
 /// The photograph of each emotion found in `folder`, read and scaled to `height`.
 fn photographs(
@@ -71,13 +72,27 @@ fn photographs(
             folder.display()
         )));
     }
+    // the folder's files: stem, extension in lower case, path
+    let files: Vec<(String, String, PathBuf)> = std::fs::read_dir(folder)
+        .map_err(|e| Error::input(format!("{}: cannot read: {e}", folder.display())))?
+        .filter_map(|entry| {
+            let path = entry.ok()?.path();
+            let stem = path.file_stem()?.to_str()?.to_string();
+            let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+            path.is_file().then_some((stem, ext, path))
+        })
+        .collect();
     let mut found = BTreeMap::new();
     for c in classes {
-        let Some(path) = PHOTO_EXTENSIONS
-            .iter()
-            .map(|e| folder.join(format!("{c}.{e}")))
-            .find(|p| p.is_file())
-        else {
+        let Some(path) = PHOTO_EXTENSIONS.iter().find_map(|e| {
+            let mut named: Vec<&PathBuf> = files
+                .iter()
+                .filter(|(stem, ext, _)| stem == c && ext == e)
+                .map(|f| &f.2)
+                .collect();
+            named.sort(); // happiness.JPG before happiness.jpg, whatever the folder's order
+            named.first().map(|p| (*p).clone())
+        }) else {
             continue;
         };
         let img = image::open(&path)
@@ -197,15 +212,15 @@ pub fn emotion_stimuli(
             );
             sheet += &format!("S1,{name},,\n");
         }
-        let mut files = vec![
+        let files = [
             ("key.csv", key),
             ("responses.csv", sheet),
             ("classes.txt", classes.join("\n") + "\n"),
+            (
+                "instructions.txt",
+                instructions(&classes, !photos.is_empty()),
+            ),
         ];
-        files.push((
-            "instructions.txt",
-            instructions(&classes, !photos.is_empty()),
-        ));
         for (file, text) in files {
             let path = folder.join(file);
             write_atomic(&path, text.as_bytes())?;
