@@ -48,7 +48,7 @@ fn classifier() -> bool {
 /// Each posture's mean class probabilities and the number of crops each class tops.
 type Reading = (BTreeMap<String, f64>, BTreeMap<String, u64>);
 
-/// Renders each posture (front on, 512 x 512) and reads them with `classifier` (a program
+/// Renders each posture (512 x 512, from `view`) and reads them with `classifier` (a program
 /// and its leading arguments; it gets the PNG paths and prints one JSON line per image).
 fn read(classifier: &[PathBuf], postures: &[&str], view: &str) -> BTreeMap<String, Reading> {
     let dir = tempfile::tempdir().unwrap();
