@@ -169,6 +169,24 @@ fn bad_marks_exit_2_naming_the_column_and_a_missing_synthesizer_exits_1() {
             err(&o)
         );
     }
+    // a bad mark is exit 2 naming its column whichever synthesizer the text would need,
+    // and whether or not it is installed (a bad mark once made the text look like another
+    // language, and the missing espeak-ng helper was the error)
+    let gone = [
+        ("ORIS_FLITE", "/nonexistent/flite"),
+        ("ORIS_ESPEAK_HELPER", "/nonexistent/oris-espeak"),
+        ("PATH", "/usr/bin:/bin"),
+    ];
+    for (text, want) in [
+        ("[happiness 2] hi", "column 1: mark [happiness 2]"),
+        ("Hi [pause -3ms] there", "column 4: mark [pause -3ms]"),
+        ("[happiness 0.6 Hello", "column 1: '[' without ']'"),
+        ("  ...  !", "no words to say"),
+    ] {
+        let o = run(&["say", text, "--curves", "x.csv"], &gone);
+        assert_eq!(o.status.code(), Some(2), "{text}: {}", err(&o));
+        assert!(err(&o).contains(want), "{text}: {}", err(&o));
+    }
     let o = run(
         &["say", "Hello", "--curves", "x.csv"],
         &[("ORIS_FLITE", "/nonexistent/flite")],

@@ -103,7 +103,12 @@ pub fn split_marks(text: &str) -> Result<(Vec<Piece>, Vec<EmotionMark>)> {
     if !rest.trim().is_empty() {
         out.push(Piece::Text(rest.trim().to_string()));
     }
-    if !out.iter().any(|p| matches!(p, Piece::Text(_))) {
+    // punctuation alone ("...", "!?") is no word: flite would make a breath of silence
+    let has_words = |t: &str| t.chars().any(char::is_alphanumeric);
+    if !out
+        .iter()
+        .any(|p| matches!(p, Piece::Text(t) if has_words(t)))
+    {
         return Err(Error::input("the text has no words to say"));
     }
     Ok((out, named))

@@ -644,19 +644,17 @@ pub(crate) fn place_words(text: &str, phones: &[Label], lexicon: &Lexicon) -> Ve
 
 /// The language of a text to speak (its words, marks left out) and the reason, by the rule
 /// transcripts use ([`crate::source::identify_language`]).
-pub fn identify_language(text: &str) -> (String, String) {
-    let words: String = match split_marks(text) {
-        Ok((pieces, _)) => pieces
-            .iter()
-            .filter_map(|p| match p {
-                Piece::Text(t) => Some(t.as_str()),
-                _ => None,
-            })
-            .collect::<Vec<_>>()
-            .join(" "),
-        Err(_) => text.to_string(),
-    };
-    crate::source::identify_language(&words, Lexicon::cmudict())
+pub fn identify_language(text: &str) -> Result<(String, String)> {
+    let (pieces, _) = split_marks(text)?;
+    let words: String = pieces
+        .iter()
+        .filter_map(|p| match p {
+            Piece::Text(t) => Some(t.as_str()),
+            _ => None,
+        })
+        .collect::<Vec<_>>()
+        .join(" ");
+    Ok(crate::source::identify_language(&words, Lexicon::cmudict()))
 }
 
 /// Which synthesizer speaks a text, in which language and voice, and why.
@@ -675,10 +673,15 @@ pub struct Choice {
 impl Choice {
     /// The language given or identified from `text`; `preference` is auto (flite for
     /// English, espeak-ng for the rest), flite or espeak.
+    /// A bad mark (or text with nothing to say) is the error, before any synthesizer is
+    /// looked for.
     pub fn new(language: Option<&str>, text: &str, preference: &str) -> Result<Choice> {
         let (language, why) = match language {
-            Some(l) => (l.to_string(), "as asked".to_string()),
-            None => identify_language(text),
+            Some(l) => {
+                split_marks(text)?;
+                (l.to_string(), "as asked".to_string())
+            }
+            None => identify_language(text)?,
         };
         let english = is_english(&language);
         let flite = match preference {
@@ -737,8 +740,26 @@ mod tests {
             ("[happiness] I am sorry about that.", "en-US"),
         ] {
             let info = whatlang::detect(text);
-            let (got, why) = identify_language(text);
+            let (got, why) = identify_language(text).unwrap();
             assert_eq!(got, want, "{text}: {why} ({info:?})");
         }
+    }
+
+    #[test]
+    fn a_bad_mark_is_the_error_before_a_synthesizer_is_chosen() {
+        // "[happiness 2] hi" once went to language identification with its raw text, was
+        // taken for another language and asked for espeak-ng, which hid the mark's error
+        for (text, want) in [
+            ("[happiness 2] hi", "column 1: mark [happiness 2]: '2' is not a weight 0..1"),
+            ("[pause -3ms] hi", "column 1: mark [pause -3ms]"),
+            ("[happiness 0.6 Hello", "column 1: '[' without ']'"),
+            ("   ...   ", "the text has no words to say"),
+        ] {
+            for language in [None, Some("de")] {
+                let e = Choice::new(language, text, "auto").unwrap_err().to_string();
+                assert!(e.contains(want), "{text} ({language:?}): {e}");
+            }
+        }
+        assert!(Choice::new(None, "[happiness 0.5] Hi there.", "auto").is_ok());
     }
 }
