@@ -750,7 +750,10 @@ mod tests {
         // "[happiness 2] hi" once went to language identification with its raw text, was
         // taken for another language and asked for espeak-ng, which hid the mark's error
         for (text, want) in [
-            ("[happiness 2] hi", "column 1: mark [happiness 2]: '2' is not a weight 0..1"),
+            (
+                "[happiness 2] hi",
+                "column 1: mark [happiness 2]: '2' is not a weight 0..1",
+            ),
             ("[pause -3ms] hi", "column 1: mark [pause -3ms]"),
             ("[happiness 0.6 Hello", "column 1: '[' without ']'"),
             ("   ...   ", "the text has no words to say"),
