@@ -301,6 +301,10 @@ pub fn run_bound<P>(
         (None, None, None, false) => Some(PathBuf::from(default_output)),
         _ => None,
     };
+    // a video path oris cannot write is refused before the speech is made
+    if let Some(o) = &output {
+        oris::video::check_output_path(o)?;
+    }
     let settings = VideoSettings {
         width: c.size.0,
         height: c.size.1,

@@ -204,6 +204,34 @@ fn limits_are_stated_and_refused_before_any_work() {
         &["8192x8192 with 4x4 supersampling"],
     );
     assert!(!csv.exists());
+    // a video format oris does not write is refused, not made a folder of frames by that
+    // name (`-o out.avi` was); nor a still's extension
+    for (name, hint) in [
+        ("out.avi", "convert it with ffmpeg"),
+        ("out.WebM", "not as .webm"),
+        ("out.png", "`oris pose`"),
+    ] {
+        let out = tmp(name);
+        refused(
+            &run(&[
+                "animate",
+                "-t",
+                tg,
+                "--curves",
+                c,
+                "-o",
+                out.to_str().unwrap(),
+            ]),
+            &[name, ".mp4, .mov, .mkv, .m4v", hint],
+        );
+        assert!(!out.exists() && !csv.exists(), "{name}");
+    }
+    // a frame rate of 0 is said to be one, not speech shorter than a frame
+    refused(
+        &run(&["animate", "-t", tg, "--fps", "0", "--curves", c]),
+        &["frame rate 0 must be above 0"],
+    );
+    assert!(!csv.exists());
     // a model observer that would run for hours
     refused(
         &run(&[

@@ -22,7 +22,7 @@ pub enum Error {
     #[error("no viseme for phoneme /{0}/")]
     NoViseme(String),
     /// The frame rate is not in 0..1000.
-    #[error("frame rate {0} must be between 0 and 1000")]
+    #[error("frame rate {0} must be above 0 and at most 1000 frames a second")]
     FrameRate(f64),
     /// The duration is not 0 to 24 hours.
     #[error("duration {0} must be 0 to 24 hours in seconds")]

@@ -90,6 +90,10 @@ impl Performance {
             eyes: options.eyes,
             seed: options.seed,
         };
+        // a bad frame rate is said as such, not as speech shorter than a frame
+        if !(options.fps.is_finite() && options.fps > 0.0 && options.fps <= 1000.0) {
+            return Err(oris_speech::Error::FrameRate(options.fps).into());
+        }
         if (duration * options.fps).round() < 1.0 {
             return Err(crate::Error::input(format!(
                 "{name}: {duration:.4} s is shorter than one frame at {} fps",

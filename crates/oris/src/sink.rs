@@ -228,6 +228,7 @@ impl Sink for Video<'_> {
     }
 
     fn check(&self) -> Result<()> {
+        crate::video::check_output_path(&self.path)?;
         self.settings.check()
     }
 
@@ -239,7 +240,7 @@ impl Sink for Video<'_> {
         performance: &Performance,
         _staged: &mut Staged,
     ) -> Result<()> {
-        self.settings.check()?;
+        self.check()?;
         let mut job = VideoJob::new(character, &self.settings);
         if let Some(flag) = self.cancel {
             job = job.cancel_on(flag);
