@@ -168,6 +168,17 @@ fn bad_marks_exit_2_naming_the_column_and_a_missing_synthesizer_exits_1() {
             "{}",
             err(&o)
         );
+        // flite speaks with kal, exit 0, for a voice it does not know: oris refuses it
+        let o = run(
+            &["say", "Hello", "--voice", "nobody", "--curves", "x.csv"],
+            &[],
+        );
+        assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+        assert!(
+            err(&o).contains("unknown voice 'nobody'") && err(&o).contains("slt"),
+            "{}",
+            err(&o)
+        );
     }
     // a bad mark is exit 2 naming its column whichever synthesizer the text would need,
     // and whether or not it is installed (a bad mark once made the text look like another

@@ -54,6 +54,8 @@ pub trait Synthesizer {
 /// silence). Voices kal, kal16, awb, rms, slt (the default).
 pub struct Flite {
     program: PathBuf,
+    /// The voices `flite -lv` lists, asked once when a voice is named.
+    voices: std::sync::OnceLock<Vec<String>>,
 }
 
 /// Environment variable naming the flite executable.
@@ -67,12 +69,41 @@ impl Flite {
     /// neither is there.
     pub fn find() -> Result<Flite> {
         let program = oris_media::find_program(FLITE_ENV, "flite");
-        program.map(|program| Flite { program }).ok_or_else(|| {
-            Error::Missing(format!(
-                "flite was not found: install it (apt-get install {}) or set {FLITE_ENV}",
-                oris_media::package_of("flite")
-            ))
-        })
+        program
+            .map(|program| Flite {
+                program,
+                voices: Default::default(),
+            })
+            .ok_or_else(|| {
+                Error::Missing(format!(
+                    "flite was not found: install it (apt-get install {}) or set {FLITE_ENV}",
+                    oris_media::package_of("flite")
+                ))
+            })
+    }
+
+    /// A voice flite has (`flite -lv`), or a voice file (`.flitevox`) that exists: flite
+    /// itself speaks with kal, exit 0, for any name it does not know.
+    fn check_voice(&self, voice: &str) -> Result<()> {
+        let voices = self.voices.get_or_init(|| {
+            Command::new(&self.program)
+                .arg("-lv")
+                .output()
+                .map(|o| {
+                    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+                    let list = text.split_once(':').map_or(text.as_str(), |(_, l)| l);
+                    list.split_whitespace().map(str::to_string).collect()
+                })
+                .unwrap_or_default()
+        });
+        // a flite that lists nothing is not second-guessed
+        if voices.is_empty() || voices.iter().any(|v| v == voice) || Path::new(voice).is_file() {
+            return Ok(());
+        }
+        Err(Error::input(format!(
+            "flite: unknown voice '{voice}' (flite has {}; or give a .flitevox file)",
+            voices.join(", ")
+        )))
     }
 }
 
@@ -140,6 +171,9 @@ impl Synthesizer for Flite {
         voice: Option<&str>,
         rate_wpm: Option<f64>,
     ) -> Result<Synthesis> {
+        if let Some(v) = voice {
+            self.check_voice(v)?;
+        }
         let mut cmd = Command::new(&self.program);
         cmd.args(["-voice", voice.unwrap_or("slt"), "-psdur"]);
         if let Some(r) = rate_wpm {
