@@ -168,6 +168,42 @@ fn bad_marks_exit_2_naming_the_column_and_a_missing_synthesizer_exits_1() {
             "{}",
             err(&o)
         );
+        // a text longer than the system lets one argument be (128 KiB) is spoken (it went
+        // to flite as `-t TEXT`: "Argument list too long", exit 1), as the short one is
+        let long = tmp("long.txt");
+        std::fs::write(&long, format!("Hi{}there.", " ".repeat(140_000))).unwrap();
+        let short = tmp("short.txt");
+        std::fs::write(&short, "Hi there.").unwrap();
+        let (lc, sc) = (tmp("long.csv"), tmp("short.csv"));
+        for (t, c) in [(&long, &lc), (&short, &sc)] {
+            let o = run(
+                &[
+                    "say",
+                    "--text-file",
+                    t.to_str().unwrap(),
+                    "--curves",
+                    c.to_str().unwrap(),
+                ],
+                &[],
+            );
+            assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+        }
+        assert_eq!(std::fs::read(&lc).unwrap(), std::fs::read(&sc).unwrap());
+        // UTF-16 text is refused naming the column of its first NUL
+        let wide = tmp("wide.txt");
+        std::fs::write(&wide, b"H\0i\0").unwrap();
+        let o = run(
+            &[
+                "say",
+                "--text-file",
+                wide.to_str().unwrap(),
+                "--curves",
+                "x.csv",
+            ],
+            &[],
+        );
+        assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+        assert!(err(&o).contains("column 2: a NUL character"), "{}", err(&o));
         // flite speaks with kal, exit 0, for a voice it does not know: oris refuses it
         let o = run(
             &["say", "Hello", "--voice", "nobody", "--curves", "x.csv"],

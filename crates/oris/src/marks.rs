@@ -42,6 +42,12 @@ pub fn split_marks(text: &str) -> Result<(Vec<Piece>, Vec<EmotionMark>)> {
     let mut i = 0;
     while i < chars.len() {
         let c = chars[i];
+        if c == '\0' {
+            return Err(Error::input(format!(
+                "column {}: a NUL character (is the text UTF-16? oris reads UTF-8)",
+                i + 1
+            )));
+        }
         if c != '[' {
             if c == ']' {
                 return Err(Error::input(format!("column {}: ']' without '['", i + 1)));

@@ -124,23 +124,59 @@ pub fn parse_psdur(text: &str) -> Result<Vec<(String, f64)>> {
         .collect()
 }
 
+/// How a synthesizer program is given the text: never as an argument, which the system
+/// limits to 128 KiB.
+enum TextInput<'a> {
+    /// In a scratch file named after this flag (flite's `-f`).
+    File(&'a str, &'a str),
+    /// On standard input (oris-espeak reads it there when it has no text argument).
+    Stdin(&'a str),
+}
+
 /// Run a synthesizer program that writes its speech to a WAV: `cmd` with `wav_flag` and a
-/// scratch WAV path, then `tail`; its output, and the WAV read back when it succeeded.
+/// scratch WAV path, and the text; its output, and the WAV read back when it succeeded.
 fn run_to_wav(
     mut cmd: Command,
     program: &Path,
     wav_flag: &str,
-    tail: &[&str],
+    text: TextInput,
 ) -> Result<(std::process::Output, Option<Audio>)> {
     let dir = tempfile::tempdir().map_err(|e| Error::Write {
         path: std::env::temp_dir(),
         source: e,
     })?;
     let wav = dir.path().join("speech.wav");
-    cmd.arg(wav_flag).arg(&wav).args(tail);
-    let out = cmd
-        .output()
-        .map_err(|e| Error::Missing(format!("cannot run {}: {e}", program.display())))?;
+    cmd.arg(wav_flag).arg(&wav);
+    let cannot_run =
+        |e: std::io::Error| Error::Missing(format!("cannot run {}: {e}", program.display()));
+    let out = match text {
+        TextInput::File(flag, text) => {
+            let file = dir.path().join("text.txt");
+            std::fs::write(&file, text).map_err(|e| Error::Write {
+                path: file.clone(),
+                source: e,
+            })?;
+            cmd.arg(flag).arg(&file).output().map_err(cannot_run)?
+        }
+        TextInput::Stdin(text) => {
+            use std::io::Write;
+            let mut child = cmd
+                .stdin(std::process::Stdio::piped())
+                .stdout(std::process::Stdio::piped())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .map_err(cannot_run)?;
+            // written from another thread, so that a child that prints before it has
+            // read everything cannot block the two of us
+            let mut stdin = child.stdin.take().expect("piped");
+            let bytes = text.as_bytes().to_vec();
+            let writer = std::thread::spawn(move || stdin.write_all(&bytes));
+            let out = child.wait_with_output().map_err(cannot_run)?;
+            // a child that exits without reading all of it has said why on stderr
+            let _ = writer.join();
+            out
+        }
+    };
     let audio = if out.status.success() && wav.is_file() {
         Some(oris_media::read_audio(&wav)?)
     } else {
@@ -180,8 +216,7 @@ impl Synthesizer for Flite {
             check_rate(r)?;
             cmd.args(["--setf", &format!("duration_stretch={:.4}", FLITE_WPM / r)]);
         }
-        cmd.arg("-t").arg(text);
-        let (out, audio) = run_to_wav(cmd, &self.program, "-o", &[])?;
+        let (out, audio) = run_to_wav(cmd, &self.program, "-o", TextInput::File("-f", text))?;
         let Some(audio) = audio else {
             let why = String::from_utf8_lossy(&out.stderr).trim().to_string();
             return Err(
@@ -300,7 +335,7 @@ impl Synthesizer for EspeakSynth {
             check_rate(r)?;
             cmd.args(["--rate", &format!("{}", r.round())]);
         }
-        let (out, audio) = run_to_wav(cmd, &self.program, "--wav", &["--", text])?;
+        let (out, audio) = run_to_wav(cmd, &self.program, "--wav", TextInput::Stdin(text))?;
         match out.status.code() {
             Some(0) => {}
             Some(2) => {
