@@ -226,6 +226,14 @@ fn limits_are_stated_and_refused_before_any_work() {
         );
         assert!(!out.exists() && !csv.exists(), "{name}");
     }
+    // a PNG is not written under another image format's name (`pose -o face.jpg` was)
+    for cmd in [&["pose", "-o"][..], &["sheet", "emotions", "1", "-o"][..]] {
+        let out = tmp("face.JPG");
+        let mut args = cmd.to_vec();
+        args.push(out.to_str().unwrap());
+        refused(&run(&args), &["face.JPG", "written as PNG; name it .png"]);
+        assert!(!out.exists());
+    }
     // a frame rate of 0 is said to be one, not speech shorter than a frame
     refused(
         &run(&["animate", "-t", tg, "--fps", "0", "--curves", c]),

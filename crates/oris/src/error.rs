@@ -102,6 +102,7 @@ impl Staged {
 
     /// Stage a PNG for `path`.
     pub fn png(&mut self, img: &image::RgbImage, path: &std::path::Path) -> Result<()> {
+        refuse_other_image(path)?;
         let bytes = oris_render::png_bytes(img).map_err(|e| Error::Write {
             path: path.to_path_buf(),
             source: std::io::Error::other(e),
@@ -134,10 +135,33 @@ impl Staged {
     }
 }
 
-/// Write a PNG atomically, naming the path on failure.
+/// Extensions of image formats other than PNG: a PNG is not written under one of them
+/// (`oris pose -o face.jpg` wrote PNG bytes into face.jpg).
+const OTHER_IMAGE_EXTENSIONS: [&str; 14] = [
+    "jpg", "jpeg", "gif", "bmp", "tif", "tiff", "webp", "avif", "svg", "exr", "hdr", "tga", "ico",
+    "ppm",
+];
+
+/// Write a PNG atomically, naming the path on failure; a path ending in another image
+/// format's extension is refused.
 pub fn write_png(img: &image::RgbImage, path: &std::path::Path) -> Result<()> {
     refuse_special(path)?;
+    refuse_other_image(path)?;
     Ok(oris_render::write_png_atomic(img, path)?)
+}
+
+/// A PNG is not written to a path named for another image format (exit 2).
+fn refuse_other_image(path: &std::path::Path) -> Result<()> {
+    if let Some(ext) = path.extension().and_then(|e| e.to_str()) {
+        let ext = ext.to_ascii_lowercase();
+        if OTHER_IMAGE_EXTENSIONS.contains(&ext.as_str()) {
+            return Err(Error::input(format!(
+                "{}: this image is written as PNG; name it .png (not .{ext})",
+                path.display()
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Refuse to write over a FIFO, a device or a socket ([`oris_media::special_file`]): the
