@@ -217,17 +217,31 @@ fn to_codes(
 }
 
 fn print_agreement(g: &oris::align::compare::Agreement) {
-    println!(
-        "phones {} matched {} ({:.1}%); boundary error median {:.1} ms, p90 {:.1} ms, within 20 ms {:.1}%; p/b/m onsets {} within 40 ms {:.1}%",
+    let phones = format!(
+        "phones {} matched {} ({:.1}%)",
         g.reference_phones,
         g.matched,
-        100.0 * g.matched as f64 / g.reference_phones.max(1) as f64,
-        1000.0 * g.median(),
-        1000.0 * g.p90(),
-        100.0 * g.within(0.02),
-        g.bilabial_onset_errors.len(),
-        100.0 * g.bilabials_within(0.04)
+        100.0 * g.matched as f64 / g.reference_phones.max(1) as f64
     );
+    // nothing matched, or no p, b or m: said so, not printed as NaN
+    let boundaries = if g.median().is_finite() {
+        format!(
+            "boundary error median {:.1} ms, p90 {:.1} ms, within 20 ms {:.1}%",
+            1000.0 * g.median(),
+            1000.0 * g.p90(),
+            100.0 * g.within(0.02)
+        )
+    } else {
+        "no boundaries matched".to_string()
+    };
+    let onsets = match g.bilabial_onset_errors.len() {
+        0 => "no p/b/m onsets matched".to_string(),
+        n => format!(
+            "p/b/m onsets {n} within 40 ms {:.1}%",
+            100.0 * g.bilabials_within(0.04)
+        ),
+    };
+    println!("{phones}; {boundaries}; {onsets}");
 }
 
 pub fn run_agreement(a: AgreementArgs) -> Result<()> {

@@ -999,3 +999,19 @@ fn without_the_word_model_phones_are_recognised_and_the_package_named() {
     assert!(tier(&out, "words").is_empty(), "phones only");
     assert!(!tier(&out, "phones").is_empty());
 }
+
+#[test]
+fn agreement_without_matches_says_so_rather_than_nan() {
+    // two different utterances: a few phones match, none of them a p, b or m
+    let a = repo("tests/data/alignment/mfa-michael.TextGrid");
+    let b = repo("tests/data/alignment/praatio-bobby.TextGrid");
+    let o = oris(
+        &["agreement", a.to_str().unwrap(), b.to_str().unwrap()],
+        &[],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(!out.contains("NaN"), "{out}");
+    assert!(out.contains("no p/b/m onsets matched"), "{out}");
+    assert!(out.contains("phones 18 matched 7"), "{out}");
+}
