@@ -223,6 +223,42 @@ fn bad_encoder_settings_are_refused() {
         assert!(err(&o).contains(says), "{flag} {value}: {}", err(&o));
         assert!(!out.exists());
     }
+    // options x264 cannot use: ffmpeg warns and encodes without them (exit 0), oris refuses
+    if !have_ffmpeg() {
+        return;
+    }
+    let curves = tmp("refused.csv");
+    for (value, good) in [
+        ("subme=abc:me=dia", false),
+        ("subm=1", false),
+        ("subme=2:ref=2", true),
+    ] {
+        let o = oris(
+            &[
+                "animate",
+                "-t",
+                tg.to_str().unwrap(),
+                "--size",
+                "64x48",
+                "-q",
+                "--x264-params",
+                value,
+                "--curves",
+                curves.to_str().unwrap(),
+                "-o",
+                out.to_str().unwrap(),
+            ],
+            &[],
+        );
+        if good {
+            assert_eq!(o.status.code(), Some(0), "{value}: {}", err(&o));
+            assert!(out.exists() && curves.exists());
+        } else {
+            assert_eq!(o.status.code(), Some(2), "{value}: {}", err(&o));
+            assert!(err(&o).contains("x264 cannot use"), "{value}: {}", err(&o));
+            assert!(!out.exists() && !curves.exists(), "{value}: all or nothing");
+        }
+    }
 }
 
 #[test]

@@ -196,6 +196,41 @@ impl VideoSpec {
     }
 }
 
+/// x264 options that x264 itself reads: ffmpeg only warns of an option x264 does not know
+/// or a value it cannot parse, and encodes without it (exit 0), so `subme=abc` or a
+/// misspelt key would be dropped silently. One black 64x64 frame is encoded with them
+/// (about 0.07 s of CPU, only for options other than the default) and every "Error parsing
+/// option" x264 reports is the error.
+fn check_x264_params(ffmpeg: &Path, params: &str) -> Result<(), MediaError> {
+    let out = Command::new(ffmpeg)
+        .args([
+            "-hide_banner",
+            "-nostats",
+            "-loglevel",
+            "warning",
+            "-f",
+            "lavfi",
+        ])
+        .args(["-i", "color=c=black:s=64x64:d=0.04", "-frames:v", "1"])
+        .args(["-c:v", "libx264", "-x264-params", params, "-f", "null", "-"])
+        .stdin(Stdio::null())
+        .output()
+        .map_err(|e| MediaError::io(ffmpeg, "run ffmpeg to check the x264 options", e))?;
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let bad: Vec<&str> = stderr
+        .lines()
+        .filter_map(|l| l.split_once("Error parsing option ").map(|(_, o)| o))
+        .map(|o| o.trim_end_matches('.'))
+        .collect();
+    if bad.is_empty() {
+        return Ok(());
+    }
+    Err(MediaError::Invalid(format!(
+        "x264 options {params:?}: x264 cannot use {} (x264's own option names and values, as `x264 --fullhelp` lists them)",
+        bad.join(", ")
+    )))
+}
+
 /// What [`VideoEncoder::finish`] produced.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EncodeStats {
@@ -279,6 +314,9 @@ impl VideoEncoder {
         crate::refuse_special(output)?;
         let ffmpeg = locate(FFMPEG_ENV, "ffmpeg", None)
             .map_err(|env_value| MediaError::FfmpegMissing { env_value })?;
+        if !spec.x264_params.is_empty() && spec.x264_params != DEFAULT_X264_PARAMS {
+            check_x264_params(&ffmpeg, &spec.x264_params)?;
+        }
         let name = output
             .file_name()
             .ok_or_else(|| {
