@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub struct AlignArgs {
-    /// The recording (WAV, FLAC, OGG, MP3).
+    /// The recording (WAV, FLAC, OGG, MP3, M4A).
     pub audio: PathBuf,
     /// The words said in it: the text itself, or a file of plain text or word labels
     /// (TextGrid, Audacity, HTK; their times are not used). Without it, the words are

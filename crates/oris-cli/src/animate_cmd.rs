@@ -44,7 +44,7 @@ pub struct DemoArgs {
 
 #[derive(Args)]
 pub struct TranscriptArgs {
-    /// The speech audio (WAV, FLAC, OGG, MP3): sets the duration and is muxed into the video.
+    /// The speech audio (WAV, FLAC, OGG, MP3, M4A): sets the duration and is muxed into the video.
     #[arg(long, short = 'a')]
     pub audio: Option<PathBuf>,
     /// Force the transcription format (see oris-transcript's README for names).

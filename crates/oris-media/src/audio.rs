@@ -8,10 +8,13 @@
 //! * `flac` — native FLAC streams;
 //! * `ogg` + `vorbis` — OGG/Vorbis;
 //! * `mp3` — MPEG-1/2 layer III, read with gapless trimming so the encoder delay and
-//!   padding announced in the LAME/Xing header are removed.
+//!   padding announced in the LAME/Xing header are removed;
+//! * `isomp4` + `aac` — AAC-LC in MP4/M4A/MOV (phones' voice memos, oris's own videos),
+//!   trimmed by the file's edit list ([`crate::mp4`]: symphonia 0.5 reads it but does not
+//!   apply it, so the encoder's priming came first and every time was late by it).
 //!
-//! Left out on purpose: `mkv`, `isomp4`, `aac`, `alac`, `adpcm` (no speech input of the
-//! project uses them; they are refused with an error naming the container). Symphonia 0.6
+//! Left out on purpose: `mkv`, `alac`, `adpcm`, HE-AAC (no speech input of the project uses
+//! them; they are refused with an error naming the container or codec). Symphonia 0.6
 //! needs Rust 1.85, above the workspace's 1.80.
 //!
 //! Bad files never panic: the container is checked before decoding, a decode that stops
@@ -86,6 +89,9 @@ pub enum Container {
     Ogg,
     /// MPEG audio layer III, with or without an ID3v2 tag in front.
     Mp3,
+    /// ISO base media (MP4, M4A, MOV: `ftyp` at byte 4) with AAC-LC audio: phones' voice
+    /// memos, and oris's own videos.
+    Mp4,
 }
 
 impl Container {
@@ -110,6 +116,9 @@ impl Container {
         if at(0, b"ID3") || is_mpeg_audio_sync(bytes) {
             return Ok(Container::Mp3);
         }
+        if at(4, b"ftyp") {
+            return Ok(Container::Mp4);
+        }
         let what = if at(0, b"RF64") || at(0, b"BW64") {
             "RF64/BW64 (64-bit WAV)"
         } else if at(0, b"RIFX") {
@@ -118,8 +127,6 @@ impl Container {
             "a RIFF file that is not WAVE"
         } else if at(0, b"FORM") {
             "AIFF"
-        } else if at(4, b"ftyp") {
-            "MP4/M4A"
         } else if at(0, &[0x1A, 0x45, 0xDF, 0xA3]) {
             "Matroska/WebM"
         } else if bytes.len() < 4 {
@@ -127,7 +134,9 @@ impl Container {
         } else {
             "no known audio header (raw PCM needs read_raw_pcm)"
         };
-        Err(format!("{what}; expected WAV, FLAC, OGG/Vorbis or MP3"))
+        Err(format!(
+            "{what}; expected WAV, FLAC, OGG/Vorbis, MP3 or MP4/M4A (AAC)"
+        ))
     }
 
     fn extension(self) -> &'static str {
@@ -136,6 +145,7 @@ impl Container {
             Container::Flac => "flac",
             Container::Ogg => "ogg",
             Container::Mp3 => "mp3",
+            Container::Mp4 => "m4a",
         }
     }
 }
@@ -167,6 +177,10 @@ pub fn decode_audio(bytes: Vec<u8>, path: &Path) -> Result<Audio, MediaError> {
         });
     }
     let container = checked_container(&bytes, path)?;
+    let edit = match container {
+        Container::Mp4 => mp4_edit(&mut Cursor::new(&bytes), path)?,
+        _ => None,
+    };
     let mss = MediaSourceStream::new(Box::new(Cursor::new(bytes)), Default::default());
     let mut samples: Vec<f32> = Vec::new();
     let info = guarded(path, || {
@@ -175,6 +189,7 @@ pub fn decode_audio(bytes: Vec<u8>, path: &Path) -> Result<Audio, MediaError> {
             container,
             mss,
             Some(MAX_SAMPLE_VALUES),
+            edit,
             &mut |chunk, _, _| {
                 samples.extend_from_slice(chunk);
                 Ok(())
@@ -224,8 +239,27 @@ pub fn stream_audio(path: &Path, sink: &mut AudioSink) -> Result<AudioInfo, Medi
         });
     }
     let container = checked_container(&head, path)?;
+    let edit = match container {
+        Container::Mp4 => mp4_edit(&mut open()?, path)?,
+        _ => None,
+    };
     let mss = MediaSourceStream::new(Box::new(open()?), Default::default());
-    guarded(path, || decode(path, container, mss, None, sink))
+    guarded(path, || decode(path, container, mss, None, edit, sink))
+}
+
+/// An MP4's edit list, once its boxes are known to be safe for the reader
+/// ([`crate::mp4::damage`]).
+fn mp4_edit(
+    r: &mut (impl std::io::Read + std::io::Seek),
+    path: &Path,
+) -> Result<Option<crate::mp4::Edit>, MediaError> {
+    if let Some(reason) = crate::mp4::damage(r) {
+        return Err(MediaError::Decode {
+            path: path.into(),
+            reason: format!("a damaged MP4: {reason}"),
+        });
+    }
+    Ok(crate::mp4::sound_edit(r))
 }
 
 /// The container of a file from its first bytes, with a WAV's rate checked before a decoder
@@ -341,6 +375,7 @@ fn decode(
     container: Container,
     mss: MediaSourceStream,
     limit: Option<u64>,
+    edit: Option<crate::mp4::Edit>,
     sink: &mut AudioSink,
 ) -> Result<AudioInfo, MediaError> {
     let decode_err = |reason: String| MediaError::Decode {
@@ -401,6 +436,7 @@ fn decode(
     let mut buf: Option<SampleBuffer<f32>> = None;
     let (mut packets, mut bad_packets, mut first_bad) = (0u64, 0u64, None::<String>);
     let mut ended_early = false;
+    let mut delivered: u64 = 0;
     loop {
         let packet = match format.next_packet() {
             Ok(p) => p,
@@ -461,7 +497,22 @@ fn decode(
                         (i / ch.max(1)) as f64 / sample_rate as f64
                     )));
                 }
-                sink(chunk, ch as u16, sample_rate)?;
+                // an MP4's edit list: the encoder's priming and padding are not the audio
+                let first = values / ch.max(1) as u64;
+                let (skip, keep) = edit.map_or((0, None), |e| e.frames_at(sample_rate));
+                let lo = skip
+                    .saturating_sub(first)
+                    .min((chunk.len() / ch.max(1)) as u64);
+                let hi = keep.map_or(u64::MAX, |k| (skip + k).saturating_sub(first));
+                let hi = hi.min((chunk.len() / ch.max(1)) as u64).max(lo);
+                if hi > lo {
+                    sink(
+                        &chunk[lo as usize * ch..hi as usize * ch],
+                        ch as u16,
+                        sample_rate,
+                    )?;
+                    delivered += hi - lo;
+                }
                 values += chunk.len() as u64;
             }
             Err(SymError::DecodeError(msg)) => {
@@ -486,6 +537,8 @@ fn decode(
         let slack = match container {
             Container::Wav | Container::Flac => 0,
             Container::Ogg | Container::Mp3 => 2304,
+            // AAC's priming (1,024 frames by default) and its last frame's padding
+            Container::Mp4 => 4096,
         };
         if frames + slack < expected {
             return Err(MediaError::Truncated {
@@ -508,6 +561,7 @@ fn decode(
             first_bad.unwrap_or_default()
         )));
     }
+    let frames = delivered;
     if frames == 0 {
         return Err(MediaError::Empty {
             path: path.into(),
@@ -642,9 +696,7 @@ mod tests {
         assert!(Container::detect(b"RF64\0\0\0\0WAVE")
             .unwrap_err()
             .contains("RF64"));
-        assert!(Container::detect(b"\0\0\0\x20ftypM4A ")
-            .unwrap_err()
-            .contains("MP4"));
+        assert_eq!(Container::detect(b"\0\0\0\x20ftypM4A "), Ok(Container::Mp4));
         assert!(Container::detect(b"hello world")
             .unwrap_err()
             .contains("no known audio header"));

@@ -1,7 +1,7 @@
 //! # oris-media — plain media in and out
 //!
 //! **Contract.** This crate takes audio files (WAV in any common PCM/float layout, FLAC,
-//! OGG/Vorbis, MP3, detected from their bytes, or headerless raw PCM) and gives back
+//! OGG/Vorbis, MP3, AAC in MP4/M4A, detected from their bytes, or headerless raw PCM) and gives back
 //! interleaved `f32` samples ([`Audio`]); it writes audio as 16-bit WAV atomically; it takes
 //! a stream of tightly packed RGB24 frames (or planar YUV 4:2:0 made by [`Yuv420`]) plus an optional audio file and gives back an
 //! H.264/AAC video written by the `ffmpeg` program found at run time ([`VideoEncoder`]),
@@ -19,6 +19,7 @@
 #![warn(missing_docs)]
 mod audio;
 mod error;
+mod mp4;
 mod probe;
 mod sequence;
 mod tools;

@@ -105,3 +105,38 @@ fn goforward_raw_s16le() {
         .to_string();
     assert!(err.contains("truncated"), "{err}");
 }
+
+/// bobby.wav encoded by ffmpeg 5.1 as AAC-LC in M4A (`ffmpeg -i bobby.wav -c:a aac -b:a
+/// 96k`): the decoder gives the encoder's 1,024 priming samples first, and the file's edit
+/// list says to drop them; dropped, the speech lines up with the WAV's to the sample.
+#[test]
+fn an_m4a_voice_memo_lines_up_with_its_wav() {
+    let wav = read_audio(&speech("bobby.wav")).unwrap();
+    let m4a = read_audio(&speech("bobby.m4a")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!((m4a.sample_rate, m4a.channels), (48_000, 1));
+    // the edit's length is in the movie's milliseconds: 1.194 s, 30 samples short
+    let (a, b) = (wav.frames() as i64, m4a.frames() as i64);
+    assert!((a - b).abs() <= 48, "{a} frames against {b}");
+    // the lag with the best correlation, over 0.25 s of speech from 0.3 s
+    let (x, y) = (&wav.samples, &m4a.samples);
+    let best = (-1500i64..=1500)
+        .max_by(|&l, &k| {
+            let c = |lag: i64| -> f64 {
+                (14_400..26_400)
+                    .map(|i: i64| x[i as usize] as f64 * y[(i + lag) as usize] as f64)
+                    .sum()
+            };
+            c(l).total_cmp(&c(k))
+        })
+        .unwrap();
+    assert_eq!(best, 0, "the M4A's speech is {best} samples off the WAV's");
+    // streamed, the same samples
+    let mut streamed: Vec<f32> = Vec::new();
+    let info = oris_media::stream_audio(&speech("bobby.m4a"), &mut |chunk, _, _| {
+        streamed.extend_from_slice(chunk);
+        Ok(())
+    })
+    .unwrap();
+    assert_eq!(info.frames as usize, m4a.frames());
+    assert_eq!(streamed, m4a.samples);
+}

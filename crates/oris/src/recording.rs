@@ -265,7 +265,7 @@ impl<'a> Pronouncer<'a> {
 pub enum Recording<'a> {
     /// Decoded audio.
     Audio(&'a Audio),
-    /// An audio file (WAV, FLAC, OGG, MP3).
+    /// An audio file (WAV, FLAC, OGG, MP3, M4A).
     File(&'a Path),
 }
 
