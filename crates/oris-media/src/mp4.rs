@@ -373,7 +373,10 @@ mod tests {
             g[at + offset..at + offset + 4].copy_from_slice(&value.to_be_bytes());
             let why = damage(&mut Cursor::new(&g)).unwrap_or_else(|| panic!("{kind:?}"));
             let name = String::from_utf8_lossy(kind).into_owned();
-            assert!(why.contains(&name) || why.contains("claims"), "{name}: {why}");
+            assert!(
+                why.contains(&name) || why.contains("claims"),
+                "{name}: {why}"
+            );
         }
     }
 

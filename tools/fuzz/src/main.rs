@@ -407,8 +407,13 @@ fn main() {
     }
     // no program lookups while fuzzing: espeak-ng would be started for unknown words
     std::env::set_var("ORIS_ESPEAK", "/nonexistent/espeak-ng");
-    std::panic::set_hook(Box::new(|_| {
+    // ORIS_FUZZ_SHOW_PANICS=1 prints where each panic (caught or not) came from
+    let show = std::env::var_os("ORIS_FUZZ_SHOW_PANICS").is_some();
+    std::panic::set_hook(Box::new(move |info| {
         PANICS.fetch_add(1, Ordering::Relaxed);
+        if show {
+            eprintln!("panic: {info}");
+        }
     }));
     let _ = canonical();
     let mut crashed = false;
