@@ -581,3 +581,38 @@ fn emotion_tracks_ramp_in_and_out_and_overlap() {
     assert_eq!(o.status.code(), Some(2));
     assert!(err(&o).contains("END must be after START"), "{}", err(&o));
 }
+
+/// A transcript that does not fit its audio or --duration is said, not silently cut or
+/// padded; a transcript with its own audio says nothing.
+#[test]
+fn a_transcript_that_does_not_fit_its_audio_is_warned_of() {
+    let tg = data("bobby_phones.TextGrid");
+    let curves = tmp("fit.csv");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "animate",
+            "-t",
+            tg.to_str().unwrap(),
+            "--curves",
+            curves.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = oris(&args, &[]);
+        assert!(o.status.success(), "{}", err(&o));
+        err(&o)
+    };
+    let cut = run(&["--duration", "0.5"]);
+    assert!(
+        cut.contains("warning: the phones run to 1.19 s, past --duration (0.50 s)"),
+        "{cut}"
+    );
+    let long = data("librivox-0870.wav");
+    let other = run(&["--audio", long.to_str().unwrap()]);
+    assert!(
+        other.contains("the audio lasts 7.10 s and the phones end at 1.19 s"),
+        "{other}"
+    );
+    let own = data("bobby.wav");
+    let fits = run(&["--audio", own.to_str().unwrap()]);
+    assert!(!fits.contains("warning"), "{fits}");
+}

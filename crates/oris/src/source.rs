@@ -150,6 +150,23 @@ impl Speech {
                 tier_words(&r)
             )));
         }
+        // a transcript that does not fit its audio (or --duration) is said, not just cut
+        let against = if audio.is_some() {
+            "the audio"
+        } else {
+            "--duration"
+        };
+        if end > duration + 0.05 {
+            notes.push(format!(
+                "warning: the {} run to {end:.2} s, past {against} ({duration:.2} s): what is after {duration:.2} s is cut",
+                tier_words(&r)
+            ));
+        } else if audio.is_some() && end > 0.0 && duration > end + 1.0 && duration > 1.5 * end {
+            notes.push(format!(
+                "warning: the audio lasts {duration:.2} s and the {} end at {end:.2} s: is it this transcript's audio? (the face rests after {end:.2} s)",
+                tier_words(&r)
+            ));
+        }
         let word_tier = match r.content {
             Content::Words => Some(tier),
             _ => r.words.map(|w| &t.tiers[w]),
