@@ -561,6 +561,37 @@ fn noise_music_and_clipping_give_an_alignment_with_confidences() {
     assert!(share > 0.05, "{share} clipped");
     let c = confidences("clipped", &clipped, rate);
     assert!(c.iter().all(|&c| c > 0.2), "clipped: {c:?}");
+    // and it is said to be clipped, with the share; the recording itself is not
+    for (w, says) in [
+        (tmp("clipped.wav"), true),
+        (repo("tests/data/alignment/mfa-michael.wav"), false),
+    ] {
+        let out = tmp("clip-said.json");
+        let o = oris(
+            &[
+                "align",
+                w.to_str().unwrap(),
+                "--text",
+                text,
+                "-o",
+                out.to_str().unwrap(),
+            ],
+            &[],
+        );
+        assert!(o.status.success(), "{}", err(&o));
+        let said = format!(
+            "is clipped ({:.1}% of its samples at full scale)",
+            100.0 * share
+        );
+        assert_eq!(
+            err(&o).contains(&said),
+            says,
+            "{}: {}",
+            w.display(),
+            err(&o)
+        );
+        assert_eq!(err(&o).contains("clipped"), says, "{}", err(&o));
+    }
 }
 
 #[test]

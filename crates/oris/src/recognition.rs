@@ -105,15 +105,19 @@ pub fn recognise_recording(
     name: &str,
     options: &RecordingOptions,
 ) -> Result<AlignedSpeech> {
-    let (dir, model, frames, duration) = prepare(recording, name, options)?;
-    let mut notes = Vec::new();
+    let p = prepare(recording, name, options)?;
+    let (dir, model, frames, duration) = (&p.dir, &p.model, &p.frames, p.duration);
+    let mut notes = p.notes.clone();
     if options.recognise == Recognise::Words {
-        match recognise_words(&dir, &model, &frames, duration, name)? {
-            Ok(aligned) => return Ok(aligned),
+        match recognise_words(dir, model, frames, duration, name)? {
+            Ok(mut aligned) => {
+                aligned.notes.splice(0..0, p.notes);
+                return Ok(aligned);
+            }
             Err(why) => notes.push(why),
         }
     }
-    let mut aligned = recognise_phones(&dir, &model, &frames, duration, name)?;
+    let mut aligned = recognise_phones(dir, model, frames, duration, name)?;
     notes.append(&mut aligned.notes);
     aligned.notes = notes;
     Ok(aligned)

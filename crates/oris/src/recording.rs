@@ -269,12 +269,32 @@ pub enum Recording<'a> {
     File(&'a Path),
 }
 
-/// Features of a recording with its length in seconds, mono (channels averaged).
+/// The share of samples at full scale above which a recording is said to be clipped.
+const CLIPPED_SHARE: f64 = 0.001;
+
+/// A note when more than [`CLIPPED_SHARE`] of the samples are at full scale.
+fn clipping_note(name: &str, clipped: u64, samples: u64) -> Option<String> {
+    let share = clipped as f64 / samples.max(1) as f64;
+    (share > CLIPPED_SHARE).then(|| {
+        format!(
+            "warning: {name} is clipped ({:.1}% of its samples at full scale): the times may be less exact; record it quieter if you can",
+            100.0 * share
+        )
+    })
+}
+
+/// Whether a sample is at full scale (16-bit's largest values, and past them).
+fn at_full_scale(s: f32) -> bool {
+    s.abs() >= 0.9999
+}
+
+/// Features of a recording with its length in seconds, mono (channels averaged), and a
+/// note if it is clipped.
 fn features_of(
     front: &FrontEnd,
     recording: Recording,
     name: &str,
-) -> Result<(Vec<[f32; 39]>, f64)> {
+) -> Result<(Vec<[f32; 39]>, f64, Option<String>)> {
     let silent = |peak: f32| {
         (peak < 1e-4).then(|| {
             Error::input(format!(
@@ -293,13 +313,22 @@ fn features_of(
             if let Some(e) = silent(mono.iter().fold(0.0f32, |m, s| m.max(s.abs()))) {
                 return Err(e);
             }
-            Ok((front.features(&mono, audio.sample_rate), audio.duration()))
+            let clipped = audio.samples.iter().filter(|s| at_full_scale(**s)).count();
+            let note = clipping_note(name, clipped as u64, audio.samples.len() as u64);
+            Ok((
+                front.features(&mono, audio.sample_rate),
+                audio.duration(),
+                note,
+            ))
         }
         Recording::File(path) => {
             let mut stream = None;
             let mut mono = Vec::new();
             let mut peak = 0.0f32;
+            let (mut clipped, mut samples) = (0u64, 0u64);
             let info = oris_media::stream_audio(path, &mut |chunk, channels, rate| {
+                clipped += chunk.iter().filter(|s| at_full_scale(**s)).count() as u64;
+                samples += chunk.len() as u64;
                 let s = stream.get_or_insert_with(|| front.feature_stream(rate));
                 let ch = channels.max(1) as usize;
                 mono.clear();
@@ -317,9 +346,20 @@ fn features_of(
                 return Err(e);
             }
             let frames = stream.map(|s| s.finish()).unwrap_or_default();
-            Ok((frames, info.frames as f64 / info.sample_rate as f64))
+            let note = clipping_note(name, clipped, samples);
+            Ok((frames, info.frames as f64 / info.sample_rate as f64, note))
         }
     }
+}
+
+/// What [`prepare`] gives: the model's folder and the model, the recording's features and
+/// its length, and what to say about the recording (clipping).
+pub(crate) struct Prepared {
+    pub dir: PathBuf,
+    pub model: AcousticModel,
+    pub frames: Vec<[f32; 39]>,
+    pub duration: f64,
+    pub notes: Vec<String>,
 }
 
 /// The model, found and loaded, the recording's features and its length (a silent recording
@@ -328,7 +368,7 @@ pub(crate) fn prepare(
     recording: Recording,
     name: &str,
     options: &RecordingOptions,
-) -> Result<(PathBuf, AcousticModel, Vec<[f32; 39]>, f64)> {
+) -> Result<Prepared> {
     let dir = find_model(options.model.as_deref())?;
     // a model that is there but unreadable (any of its files, feat.params and the phone
     // language model beside it too) is the input's fault (exit 2), with its file named
@@ -338,8 +378,14 @@ pub(crate) fn prepare(
     };
     let front = FrontEnd::new(&FeatParams::parse(&model.feat_params).map_err(bad_params)?)
         .map_err(bad_params)?;
-    let (frames, duration) = features_of(&front, recording, name)?;
-    Ok((dir, model, frames, duration))
+    let (frames, duration, clipped) = features_of(&front, recording, name)?;
+    Ok(Prepared {
+        dir,
+        model,
+        frames,
+        duration,
+        notes: clipped.into_iter().collect(),
+    })
 }
 
 pub use crate::recognition::recognise_recording;
@@ -357,8 +403,10 @@ pub fn align_recording(
             "{name}: the text has no words to align"
         )));
     }
-    let (dir, model, frames, duration) = prepare(recording, name, options)?;
-    align_frames(&dir, &model, &frames, duration, words, name)
+    let p = prepare(recording, name, options)?;
+    let mut aligned = align_frames(&p.dir, &p.model, &p.frames, p.duration, words, name)?;
+    aligned.notes.splice(0..0, p.notes);
+    Ok(aligned)
 }
 
 /// Aligns the features of a recording (`frames`, `duration` seconds) to `words` by `model`
