@@ -44,36 +44,9 @@ impl Edit {
 
 /// The first sound track's first non-empty edit (see the module's contract).
 pub fn sound_edit(r: &mut (impl Read + Seek)) -> Option<Edit> {
-    let end = r.seek(SeekFrom::End(0)).ok()?;
-    let mut at = 0u64;
-    while at + 8 <= end {
-        r.seek(SeekFrom::Start(at)).ok()?;
-        let mut head = [0u8; 16];
-        r.read_exact(&mut head[..8]).ok()?;
-        let (mut size, kind) = (be32(&head, 0)? as u64, [head[4], head[5], head[6], head[7]]);
-        let mut header = 8u64;
-        if size == 1 {
-            r.read_exact(&mut head[8..16]).ok()?;
-            size = be64(&head, 8)?;
-            header = 16;
-        } else if size == 0 {
-            size = end - at;
-        }
-        if size < header || at.checked_add(size)? > end {
-            return None;
-        }
-        if &kind == b"moov" {
-            let len = size - header;
-            if len > MAX_MOOV {
-                return None;
-            }
-            let mut moov = vec![0u8; len as usize];
-            r.read_exact(&mut moov).ok()?;
-            return edit_of_moov(&moov);
-        }
-        at += size;
-    }
-    None
+    let tops = top_boxes(r).ok()?;
+    let &(_, at, len) = tops.iter().find(|(k, _, _)| k == b"moov")?;
+    edit_of_moov(&read_body(r, at, len).ok()?)
 }
 
 /// Why a file's boxes cannot be handed to the MP4 reader, or `None` when they can: every
@@ -83,55 +56,78 @@ pub fn sound_edit(r: &mut (impl Read + Seek)) -> Option<Edit> {
 /// (found by `oris-fuzz`); a handler box shorter than its fixed fields made it reserve a
 /// wrapped-around length.
 pub fn damage(r: &mut (impl Read + Seek)) -> Option<String> {
-    let end = match r.seek(SeekFrom::End(0)) {
-        Ok(e) => e,
-        Err(e) => return Some(format!("cannot read it: {e}")),
+    let tops = match top_boxes(r) {
+        Ok(t) => t,
+        Err(why) => return Some(why),
     };
+    for (kind, at, len) in tops
+        .into_iter()
+        .filter(|(k, _, _)| matches!(k, b"moov" | b"moof"))
+    {
+        let body = match read_body(r, at, len) {
+            Ok(body) => body,
+            Err(why) => {
+                return Some(format!(
+                    "its '{}' box: {why}",
+                    String::from_utf8_lossy(&kind)
+                ))
+            }
+        };
+        if let Some(why) = damage_inside(&body, 0, false) {
+            return Some(why);
+        }
+    }
+    None
+}
+
+/// The file's top-level boxes: (type, payload offset, payload length), each checked to
+/// lie within the file.
+fn top_boxes(r: &mut (impl Read + Seek)) -> Result<Vec<([u8; 4], u64, u64)>, String> {
+    let end = r
+        .seek(SeekFrom::End(0))
+        .map_err(|e| format!("cannot read it: {e}"))?;
+    let mut out = Vec::new();
     let mut at = 0u64;
     while at + 8 <= end {
         let mut head = [0u8; 16];
-        if r.seek(SeekFrom::Start(at)).is_err() || r.read_exact(&mut head[..8]).is_err() {
-            return Some("cannot read its boxes".into());
-        }
-        let (mut size, kind) = (
-            u64::from(be32(&head, 0)?),
-            [head[4], head[5], head[6], head[7]],
-        );
-        let mut header = 8u64;
-        if size == 1 {
-            if r.read_exact(&mut head[8..16]).is_err() {
-                return Some("a box's 64-bit size is cut off".into());
+        r.seek(SeekFrom::Start(at))
+            .and_then(|_| r.read_exact(&mut head[..8]))
+            .map_err(|e| format!("cannot read the box at byte {at}: {e}"))?;
+        let kind = [head[4], head[5], head[6], head[7]];
+        let (size, header) = match u32::from_be_bytes([head[0], head[1], head[2], head[3]]) {
+            0 => (end - at, 8),
+            1 => {
+                r.read_exact(&mut head[8..16])
+                    .map_err(|_| format!("the 64-bit size of the box at byte {at} is cut off"))?;
+                (
+                    u64::from_be_bytes(head[8..16].try_into().expect("8 bytes")),
+                    16,
+                )
             }
-            size = be64(&head, 8)?;
-            header = 16;
-        } else if size == 0 {
-            size = end - at;
-        }
+            s => (u64::from(s), 8),
+        };
         if size < header || at.saturating_add(size) > end {
-            return Some(format!(
+            return Err(format!(
                 "box '{}' at byte {at} claims {size} bytes, past the end of the file ({end} bytes)",
                 String::from_utf8_lossy(&kind)
             ));
         }
-        if matches!(&kind, b"moov" | b"moof") {
-            let len = size - header;
-            if len > MAX_MOOV {
-                return Some(format!(
-                    "its '{}' box is {len} bytes",
-                    String::from_utf8_lossy(&kind)
-                ));
-            }
-            let mut body = vec![0u8; len as usize];
-            if r.read_exact(&mut body).is_err() {
-                return Some("a box is cut off".into());
-            }
-            if let Some(why) = damage_inside(&body, 0, false) {
-                return Some(why);
-            }
-        }
+        out.push((kind, at + header, size - header));
         at += size;
     }
-    None
+    Ok(out)
+}
+
+/// A top-level box's payload, at most [`MAX_MOOV`] bytes.
+fn read_body(r: &mut (impl Read + Seek), at: u64, len: u64) -> Result<Vec<u8>, String> {
+    if len > MAX_MOOV {
+        return Err(format!("{len} bytes, more than {MAX_MOOV}"));
+    }
+    let mut body = vec![0u8; len as usize];
+    r.seek(SeekFrom::Start(at))
+        .and_then(|_| r.read_exact(&mut body))
+        .map_err(|e| format!("cannot read it: {e}"))?;
+    Ok(body)
 }
 
 /// Boxes holding boxes that the reader descends into (`meta` has version and flags first).
