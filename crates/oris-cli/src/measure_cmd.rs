@@ -14,8 +14,8 @@ pub struct MeasureArgs {
     /// Measure every viseme of the table instead (diphthongs at the start and end of the glide).
     #[arg(long)]
     pub all_visemes: bool,
-    /// Measure the brows, eyes and cheeks of every emotion and action unit instead
-    /// (percent of the face height; eye aperture as a share of rest).
+    /// Measure the brows, eyes, cheeks and lips of every emotion and action unit instead
+    /// (percent of the face height; eye aperture and each lip's red as shares of rest).
     #[arg(long)]
     pub expressions: bool,
     /// table, csv or json.
@@ -45,7 +45,7 @@ pub fn run(a: MeasureArgs) -> Result<()> {
                 }
             }
             "table" => {
-                outln!("Changes from rest in percent of the face height ({:.2} units); eye_aperture is the opening over its rest opening.", character.face.height);
+                outln!("Changes from rest in percent of the face height ({:.2} units); eye_aperture is the opening over its rest opening, red_upper and red_lower each lip's visible red at its centre over its rest height.", character.face.height);
                 outln!(
                     "{}",
                     header

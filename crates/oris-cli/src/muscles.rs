@@ -24,6 +24,7 @@ pub fn run(a: MusclesArgs) -> Result<()> {
     };
     let beyond = names(&|k| matches!(k, ControlKind::Linear(i) if rig.linear[i].beyond_paper));
     let rings = names(&|k| matches!(k, ControlKind::Ring(_)));
+    let margins = names(&|k| matches!(k, ControlKind::LipMargin(_)));
     let listed = |v: Vec<&str>, kind: &str| {
         if v.is_empty() {
             String::new()
@@ -32,11 +33,12 @@ pub fn run(a: MusclesArgs) -> Result<()> {
         }
     };
     outln!(
-        "{} muscles ({} linear, 1 sphincter) plus jaw rotation; beyond the paper: {}{}eyelids, gaze and tongue.\n",
+        "{} muscles ({} linear, 1 sphincter) plus jaw rotation; beyond the paper: {}{}{}eyelids, gaze and tongue.\n",
         rig.muscle_count(),
         paper_linear,
         listed(beyond, "linear*"),
-        listed(rings, "ring*")
+        listed(rings, "ring*"),
+        listed(margins, "lip margin*")
     );
     for b in &rig.bones {
         outln!("bone (beyond the paper): {}: {}\n", b.name, b.does);
@@ -89,6 +91,8 @@ pub fn run(a: MusclesArgs) -> Result<()> {
             ControlKind::Linear(i) => ("linear", rig.linear[i].lips.name()),
             ControlKind::Sphincter => ("sphincter", "both"),
             ControlKind::Ring(_) => ("ring*", "-"),
+            ControlKind::LipMargin(i) if rig.lip_margins[i].upper => ("margin*", "upper"),
+            ControlKind::LipMargin(_) => ("margin*", "lower"),
             ControlKind::Jaw => ("jaw", "-"),
             ControlKind::Eyelid(_) => ("eyelid", "-"),
             ControlKind::Tongue(_) => ("tongue", "-"),

@@ -123,13 +123,13 @@ fn curves_in_every_mode_and_blend_are_pinned() {
     check(
         &got,
         &[
-            ("bobby coarticulated", "526b9df5099a8cbf 02ccc5f3685ebd62"),
-            ("bobby linear", "12fad3df46960c12 a979645e72dfb7c3"),
-            ("bobby dynamic", "dd0dea5659d4ad0e fafcba1f5f7c57ab"),
-            ("bobby weighted", "78780dd28ac9f09b 8fe2815df966493c"),
-            ("mary", "8f4a60fc8f90d82c"),
-            ("librivox-0870", "23a4d25de844d352"),
-            ("demo", "038ea4dac43f6e95"),
+            ("bobby coarticulated", "0e7d496c7c9f9959 f7e1b7babf618272"),
+            ("bobby linear", "42ed95f9c64cc244 692addc65af10fd3"),
+            ("bobby dynamic", "cb0067809ba8e08c 528eb3e3adfb7491"),
+            ("bobby weighted", "c41f5b23067f6525 8928e1f8f56ccc8c"),
+            ("mary", "89b52bbe301d476e"),
+            ("librivox-0870", "6433825d8bde8f40"),
+            ("demo", "4c5b54ecef072a9f"),
         ],
     );
 }

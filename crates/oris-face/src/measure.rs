@@ -74,8 +74,9 @@ pub fn measure(face: &Face, rig: &Rig, p: &[Vec3]) -> Measurements {
     }
 }
 
-/// What [`measure_expression`] reads from a posed face: the brows, eyes and cheeks, each as
-/// its change from the rest face, face-relative (+ is up, wider, forward).
+/// What [`measure_expression`] reads from a posed face: the brows, eyes, cheeks and mouth,
+/// each as its change from the rest face, face-relative (+ is up, wider, forward), or a
+/// share of its rest size.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ExpressionMeasurements {
     /// Rise of the inner brow heads (mean of both sides).
@@ -99,6 +100,11 @@ pub struct ExpressionMeasurements {
     pub nasolabial: f32,
     /// Lowering of the mouth corners (mean of both; + is down).
     pub mouth_corner_down: f32,
+    /// The upper lip's visible red at its centre, seen from the front (vermilion border
+    /// down to its inner edge), over its rest height (1 at rest).
+    pub red_upper: f32,
+    /// The lower lip's, likewise (inner edge down to the border).
+    pub red_lower: f32,
 }
 
 /// The landmarks [`measure_expression`] needs (face descriptions may omit them).
@@ -113,7 +119,7 @@ pub const EXPRESSION_LANDMARKS: [&str; 8] = [
     "upper_lip_lateral",
 ];
 
-/// Measure the brows, eyes and cheeks of the face posed at `p`; `None` when the face's
+/// Measure the brows, eyes, cheeks and lips of the face posed at `p`; `None` when the face's
 /// description lacks one of [`EXPRESSION_LANDMARKS`] (on either side).
 pub fn measure_expression(face: &Face, p: &[Vec3]) -> Option<ExpressionMeasurements> {
     let h = face.height;
@@ -136,6 +142,15 @@ pub fn measure_expression(face: &Face, p: &[Vec3]) -> Option<ExpressionMeasureme
     let fold = |q: &[Vec3]| 0.5 * ((q[cl].z - q[fl].z) + (q[cr].z - q[fr].z));
     let [ml, mr] = [id("mouth_corner_left")?, id("mouth_corner_right")?];
     let rest_aperture = aperture(rest);
+    let share = |now: f32, then: f32| if then.abs() > 1e-9 { now / then } else { 1.0 };
+    let red = |q: &[Vec3]| {
+        let y = |n: &str| at(face, q, n).y;
+        (
+            y("upper_lip_outer_centre") - y("upper_lip_inner_centre"),
+            y("lower_lip_inner_centre") - y("lower_lip_outer_centre"),
+        )
+    };
+    let ((ru, rl), (ru0, rl0)) = (red(p), red(rest));
     Some(ExpressionMeasurements {
         brow_inner: rise("brow_inner")?,
         brow_mid: rise("brow_mid")?,
@@ -151,5 +166,7 @@ pub fn measure_expression(face: &Face, p: &[Vec3]) -> Option<ExpressionMeasureme
         cheek: rise("infraorbital")?,
         nasolabial: (fold(p) - fold(rest)) / h,
         mouth_corner_down: -0.5 * ((p[ml].y - rest[ml].y) + (p[mr].y - rest[mr].y)) / h,
+        red_upper: share(ru, ru0),
+        red_lower: share(rl, rl0),
     })
 }

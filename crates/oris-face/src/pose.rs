@@ -16,6 +16,7 @@ use crate::bone::Slide;
 use crate::bulge::Bulge;
 use crate::eye::{elevation_rotation, gaze_rotation, Eyelid};
 use crate::face::{Face, Part};
+use crate::muscle::LipMargin;
 use crate::rig::{BoundLinear, BoundRing, ControlKind, Rig};
 use glam::{Quat, Vec3};
 
@@ -114,6 +115,7 @@ struct Drive {
     linear: Vec<f32>,
     sphincter: f32,
     rings: Vec<f32>,
+    margins: Vec<f32>,
     jaw_angle: f32,
     lids: Vec<f32>,
     tongue: Vec<f32>,
@@ -125,6 +127,7 @@ fn drive(rig: &Rig, pose: &Pose) -> Drive {
         linear: vec![0.0; rig.linear.len()],
         sphincter: 0.0,
         rings: vec![0.0; rig.rings.len()],
+        margins: vec![0.0; rig.lip_margins.len()],
         jaw_angle: 0.0,
         lids: vec![0.0; rig.eyelids.len()],
         tongue: vec![0.0; rig.tongue.len()],
@@ -137,6 +140,7 @@ fn drive(rig: &Rig, pose: &Pose) -> Drive {
             ControlKind::Linear(k) => d.linear[k] = v,
             ControlKind::Sphincter => d.sphincter = v,
             ControlKind::Ring(k) => d.rings[k] = v,
+            ControlKind::LipMargin(k) => d.margins[k] = v,
             ControlKind::Jaw => d.jaw_angle = v * rig.jaw.max_angle,
             ControlKind::Eyelid(k) => d.lids[k] = v,
             ControlKind::Tongue(k) => d.tongue[k] = v,
@@ -187,6 +191,14 @@ pub fn evaluate_direct(face: &Face, rig: &Rig, pose: &Pose) -> Vec<Vec3> {
                 for (acc, u) in disp.iter_mut().zip(&unit) {
                     *acc += *u * k;
                 }
+            }
+        }
+    }
+    for (m, &k) in rig.lip_margins.iter().zip(&d.margins) {
+        if k > 0.0 {
+            let unit = margin_unit(face, &slide, m);
+            for (acc, u) in disp.iter_mut().zip(&unit) {
+                *acc += *u * k;
             }
         }
     }
@@ -301,6 +313,15 @@ fn ring_unit(
     })
 }
 
+/// A lip margin's displacement of every vertex at unit contraction: its formula on the skin
+/// of its lip, slid over the bones; it does not bunch the skin (the red it squeezes turns in
+/// instead).
+fn margin_unit(face: &Face, slide: &Slide, m: &LipMargin) -> Vec<Vec3> {
+    unit_field(face, None, |i, p| {
+        slide.apply(i, m.displacement(p, face.lip_side[i], 1.0))
+    })
+}
+
 /// A skin function's displacement of every vertex at unit contraction: `f` on the skin,
 /// the bunching it causes (of the tissue thickness given, face units), then the vertices
 /// that follow skin vertices.
@@ -344,6 +365,8 @@ pub struct PoseField {
     pub sphincter: Field,
     /// One field per ring muscle, as in [`Rig::rings`].
     pub rings: Vec<Field>,
+    /// One field per lip margin, as in [`Rig::lip_margins`].
+    pub margins: Vec<Field>,
     /// One field per tongue control, as in [`Rig::tongue`].
     pub tongue: Vec<Field>,
     jaw: Turning,
@@ -369,6 +392,11 @@ impl PoseField {
             .rings
             .iter()
             .map(|m| Field::from_dense(&ring_unit(face, rig, &slide, &bulge, &normals, m)))
+            .collect();
+        let margins = rig
+            .lip_margins
+            .iter()
+            .map(|m| Field::from_dense(&margin_unit(face, &slide, m)))
             .collect();
         let tongue = rig
             .tongue
@@ -425,6 +453,7 @@ impl PoseField {
             linear,
             sphincter,
             rings,
+            margins,
             tongue,
             jaw,
             carried,
@@ -448,7 +477,8 @@ impl PoseField {
             .iter()
             .zip(&d.linear)
             .chain(std::iter::once((&self.sphincter, &d.sphincter)))
-            .chain(self.rings.iter().zip(&d.rings));
+            .chain(self.rings.iter().zip(&d.rings))
+            .chain(self.margins.iter().zip(&d.margins));
         for (field, &k) in muscles.chain(self.tongue.iter().zip(&d.tongue)) {
             if k == 0.0 {
                 continue;

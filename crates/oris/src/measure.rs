@@ -163,7 +163,7 @@ pub fn format_rows(rows: &[(String, Row)], format: &str, height: f32) -> Result<
 }
 
 /// The column names of an expression table (`oris measure --expressions`).
-pub const EXPRESSION_HEADER: [&str; 11] = [
+pub const EXPRESSION_HEADER: [&str; 13] = [
     "posture",
     "brow_inner",
     "brow_mid",
@@ -175,12 +175,14 @@ pub const EXPRESSION_HEADER: [&str; 11] = [
     "cheek",
     "nasolabial",
     "mouth_corner_down",
+    "red_upper",
+    "red_lower",
 ];
 
-/// Every emotion at full intensity and every action unit at level E, with the brows, eyes
-/// and cheeks measured (changes from rest as percentages of the face height; the eye's
-/// aperture as a share of its rest opening). Empty when the face's description lacks the
-/// brow, lid or cheek landmarks.
+/// Every emotion at full intensity and every action unit at level E, with the brows, eyes,
+/// cheeks and lips measured (changes from rest as percentages of the face height; the eye's
+/// aperture and each lip's visible red as shares of their rest sizes). Empty when the
+/// face's description lacks the brow, lid or cheek landmarks.
 pub fn expression_table(character: &Character) -> Vec<Vec<String>> {
     let (face, rig, field) = (&character.face, &character.rig, &character.field);
     let mut poses: Vec<(String, Pose)> = Vec::new();
@@ -207,6 +209,8 @@ pub fn expression_table(character: &Character) -> Vec<Vec<String>> {
                 pct(x.cheek),
                 pct(x.nasolabial),
                 pct(x.mouth_corner_down),
+                format!("{:.2}", x.red_upper),
+                format!("{:.2}", x.red_lower),
             ])
         })
         .collect()

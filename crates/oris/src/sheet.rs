@@ -46,6 +46,7 @@ pub fn poses(
                     ControlKind::Linear(_)
                         | ControlKind::Sphincter
                         | ControlKind::Ring(_)
+                        | ControlKind::LipMargin(_)
                         | ControlKind::Jaw
                 );
                 if !muscle && !all {
@@ -58,7 +59,9 @@ pub fn poses(
                     poses.push((c.name.clone(), with(i, c.max)));
                 }
             }
-            let beyond = rig.linear.iter().filter(|m| m.beyond_paper).count() + rig.rings.len();
+            let beyond = rig.linear.iter().filter(|m| m.beyond_paper).count()
+                + rig.rings.len()
+                + rig.lip_margins.len();
             title = if all {
                 "oris: every control at full contraction".to_string()
             } else if beyond > 0 {

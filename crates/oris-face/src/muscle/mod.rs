@@ -7,10 +7,12 @@
 //! function may touch (skin, lip side) is decided by the caller through [`LipSide`].
 
 pub mod linear;
+pub mod margin;
 pub mod ring;
 pub mod sphincter;
 
 pub use linear::LinearMuscle;
+pub use margin::LipMargin;
 pub use ring::RingMuscle;
 pub use sphincter::Sphincter;
 

@@ -17,7 +17,7 @@ use crate::bone::Bone;
 use crate::eye::{Eyelid, Lid};
 use crate::face::Face;
 use crate::jaw::Jaw;
-use crate::muscle::{LinearMuscle, LipSide, Sphincter};
+use crate::muscle::{LinearMuscle, LipMargin, LipSide, Sphincter};
 use crate::tongue::TongueControl;
 use glam::Vec3;
 
@@ -30,6 +30,8 @@ pub enum ControlKind {
     Sphincter,
     /// A ring muscle: its index in [`Rig::rings`].
     Ring(usize),
+    /// A lip margin: its index in [`Rig::lip_margins`].
+    LipMargin(usize),
     /// The jaw's rotation, [`Rig::jaw`].
     Jaw,
     /// An eyelid: its index in [`Rig::eyelids`].
@@ -76,7 +78,8 @@ pub struct BoundLinear {
 #[derive(Clone, Debug)]
 pub struct Rig {
     /// Every control in file order: the linear muscles (each mirror after its left side),
-    /// the ring muscles, the sphincter, the jaw, the eyelids, the tongue, then `gaze_yaw` and `gaze_pitch`.
+    /// the ring muscles, the sphincter, the jaw, the eyelids, the tongue, `gaze_yaw` and
+    /// `gaze_pitch`, then the lip margins (added last, so earlier controls keep their places).
     pub controls: Vec<Control>,
     /// The linear muscles.
     pub linear: Vec<BoundLinear>,
@@ -84,6 +87,8 @@ pub struct Rig {
     pub sphincter: Sphincter,
     /// The ring muscles (beyond the paper: the orbital orbicularis oculi).
     pub rings: Vec<BoundRing>,
+    /// The lip margins (beyond the paper: the pars marginalis of the orbicularis oris).
+    pub lip_margins: Vec<LipMargin>,
     /// The jaw.
     pub jaw: Jaw,
     /// The eyelids.
@@ -139,6 +144,9 @@ impl RigSpec {
         let eyelids = b.eyelids(&self.eyelid)?;
         let tongue = b.tongue(&self.tongue)?;
         let (max_yaw, max_pitch) = b.gaze(&self.gaze)?;
+        // the lip margins after every other control: curve columns and exports made before
+        // they existed keep their positions
+        let lip_margins = b.lip_margins(&self.lip_margin)?;
         let bones = self
             .bone
             .iter()
@@ -156,6 +164,7 @@ impl RigSpec {
             linear,
             sphincter,
             rings,
+            lip_margins,
             jaw,
             eyelids,
             tongue,

@@ -13,6 +13,7 @@
 //! [`Face`]: crate::face::Face
 
 mod bound;
+mod margin;
 mod ring;
 pub(crate) mod spec;
 
@@ -21,7 +22,7 @@ pub use bound::{BoundLinear, Control, ControlKind, Rig};
 pub use ring::BoundRing;
 pub use spec::{
     BoneSpec, EyelidSpec, FoldPattern, FoldRadius, FoldSpec, GazeSpec, JawSpec, LinearSpec,
-    PointSpec, RigSpec, RingSpec, SphincterSpec, TongueSpec,
+    LipMarginSpec, PointSpec, RigSpec, RingSpec, SphincterSpec, TongueSpec,
 };
 
 /// The default face's rig file (`assets/rigs/default.toml`), embedded.

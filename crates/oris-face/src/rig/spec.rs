@@ -135,6 +135,46 @@ pub struct RingSpec {
     pub does: String,
 }
 
+/// A lip margin (`[[lip_margin]]`, beyond the paper): the marginal part of the orbicularis
+/// oris under one lip's red, for one half of the mouth; it curls the vermilion in toward the
+/// teeth so the visible red narrows while the lip line stays (see `crate::muscle::margin`).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LipMarginSpec {
+    /// The control's name; a symmetric entry's ends in `_left`.
+    pub name: String,
+    /// Written for the subject's left half; the right half's mirror is made too.
+    #[serde(default)]
+    pub symmetric: bool,
+    /// Which lip: `upper` or `lower`.
+    pub lip: LipSide,
+    /// A point on the midline, where the two halves hand over (its x is used).
+    pub midline: PointSpec,
+    /// This half's mouth corner, which does not move (its x is used).
+    pub corner: PointSpec,
+    /// Share of its distance from the lip line each point of the red travels toward it at
+    /// full contraction, in (0, 0.9].
+    pub compression: f32,
+    /// Travel into the head per distance from the lip line at full contraction, 0..1 (the
+    /// red turned in; 0 when absent).
+    #[serde(default)]
+    pub roll: f32,
+    /// How far beyond the vermilion border the skin follows, in vermilion heights.
+    pub skin_band: f32,
+    /// Share of the midline-to-corner distance, at the corner's end, over which it fades.
+    pub corner_fade: f32,
+    /// Half-width of the hand-over between the halves at the midline, reference cm.
+    pub midline_blend: f32,
+    /// How deep behind the lips it still acts, reference cm (2 when absent).
+    #[serde(default = "margin_depth")]
+    pub depth: f32,
+    /// Largest contraction, in (0, 1], when postures are summed (1 by default).
+    #[serde(default = "one")]
+    pub clamp: f32,
+    /// What the muscle does, in words.
+    pub does: String,
+}
+
 /// The jaw (`[jaw]`, Edge & Maddock 2.1.4): the mandible turning about the axis through the
 /// jaw joints.
 #[derive(Clone, Debug, Deserialize)]
@@ -250,6 +290,9 @@ pub struct RigSpec {
     /// The ring muscles (none when absent).
     #[serde(default)]
     pub ring: Vec<RingSpec>,
+    /// The lip margins (none when absent); their controls come after every other.
+    #[serde(default)]
+    pub lip_margin: Vec<LipMarginSpec>,
     /// The jaw.
     pub jaw: JawSpec,
     /// The eyelids (none when absent).
@@ -348,6 +391,10 @@ pub enum FoldPattern {
 
 fn jaw_reach() -> f32 {
     2.5
+}
+
+fn margin_depth() -> f32 {
+    2.0
 }
 
 fn one() -> f32 {
