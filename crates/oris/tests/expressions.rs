@@ -1,6 +1,6 @@
 //! The emotions reach the ranges of published measurements of posed expressions
 //! (docs/expressions.md): the face is 176.7 mm chin to hairline at the reference size, so
-//! 1% of the face height is 1.77 mm.
+//! 1% of the face height is 1.77 mm. And the lip margins narrow the red a camera sees.
 
 use oris::face::measure::{measure_expression, ExpressionMeasurements};
 use oris::Character;
@@ -90,4 +90,46 @@ fn happiness_lifts_the_mouth_corners_as_far_as_a_posed_smile_and_narrows_the_eye
     // eye and narrows the eye from below
     assert!(mm(h.cheek) > 1.5, "cheek {:.1} mm", mm(h.cheek));
     assert!(h.eye_aperture < 0.85 && h.lower_lid > 0.0, "{h:?}");
+}
+
+/// Pixels of the lips' red a front camera on the mouth sees (320 x 240).
+fn red_pixels(controls: &[(&str, f32)], aus: &str) -> usize {
+    use oris::face::mesh::Material;
+    use oris::render::{triangle_ids, View};
+    let c = character();
+    let mut pose = if aus.is_empty() {
+        oris::face::Pose::neutral(&c.rig)
+    } else {
+        c.expressions.parse_aus(aus).unwrap().to_pose(&c.rig)
+    };
+    for (n, v) in controls {
+        pose.set(&c.rig, n, *v).unwrap();
+    }
+    let p = c.field.evaluate(&c.rig, &pose);
+    let camera = c.camera(View::Front, 320.0 / 240.0, oris::Framing::Mouth);
+    triangle_ids(&c.face.mesh, &p, &camera, 320, 240)
+        .into_iter()
+        .filter(|&t| t != u32::MAX && c.face.mesh.materials[t as usize] == Material::Lips)
+        .count()
+}
+
+/// The visible red in pixels, not only at the centre landmarks (`crates/oris-face/tests/
+/// lip_margin.rs`): the whole lips, corners included, seen by the renderer's depth test.
+#[test]
+fn the_lip_margins_narrow_the_red_the_camera_sees() {
+    let rest = red_pixels(&[], "") as f32;
+    let margins = [
+        ("marginalis_upper_left", 1.0),
+        ("marginalis_upper_right", 1.0),
+        ("marginalis_lower_left", 1.0),
+        ("marginalis_lower_right", 1.0),
+    ];
+    let full = red_pixels(&margins, "") as f32 / rest;
+    let press = red_pixels(&[], "24") as f32 / rest;
+    let suck = red_pixels(&[], "28") as f32 / rest;
+    // the four margins at 1 leave 46% of the red pixels of rest (2772 in the close-up), the
+    // lip pressor (AU24) 62%, the lip suck (AU28) 46% (measured); the lips do not vanish
+    assert!(full < 0.55 && full > 0.35, "{full}");
+    assert!(press < 0.7 && press > full, "{press}");
+    assert!(suck < 0.55, "{suck}");
 }
