@@ -5,8 +5,11 @@
 //! `sub_depth`; the samples are exactly those of a full supersampled pass.
 
 use super::kernels::differ;
+#[cfg(target_arch = "x86_64")]
+use super::samples::simd;
+use super::samples::{box_masks, samples, samples_dyn, BOX_MAX};
 use super::visibility::HIDDEN;
-use super::{simd_avx2, Band, RTri, Renderer, HALF, NONE, ONE};
+use super::{simd_avx2, Band, RTri, Renderer, BAND_ROWS, HALF, NONE, ONE};
 
 impl Renderer {
     /// Flag the pixels of the band's rows that take part in a discontinuous neighbour
@@ -43,17 +46,27 @@ impl Renderer {
             let mut c = lo - lo % 64;
             while c < hi {
                 let n = (hi - c).min(64);
-                let mut m = differ(&a[c..c + n], &b[c..c + n], avx2);
+                let (ca, cb) = (&a[c..c + n], &b[c..c + n]);
+                let mut m = differ(ca, cb, avx2);
                 if c < lo {
                     m &= u64::MAX << (lo - c);
                 }
-                while m != 0 {
-                    let x = c + m.trailing_zeros() as usize;
-                    m &= m - 1;
-                    if disc(a[x], b[x]) {
-                        bits[x / 64] |= 1u64 << (x % 64);
+                let mut word = 0u64;
+                if let (Ok(ca), Ok(cb)) = (<&[u32; 64]>::try_from(ca), <&[u32; 64]>::try_from(cb)) {
+                    // (A whole word: the index is below 64 without a check.)
+                    while m != 0 {
+                        let i = m.trailing_zeros() as usize & 63;
+                        m &= m - 1;
+                        word |= (disc(ca[i], cb[i]) as u64) << i;
+                    }
+                } else {
+                    while m != 0 {
+                        let i = m.trailing_zeros() as usize;
+                        m &= m - 1;
+                        word |= (disc(ca[i], cb[i]) as u64) << i;
                     }
                 }
+                bits[c / 64] |= word;
                 c += 64;
             }
         };
@@ -89,9 +102,22 @@ impl Renderer {
         let prev = |m: &[u64], r: usize, k: usize| {
             (get(m, r, k) << 1) | if k > 0 { get(m, r, k - 1) >> 63 } else { 0 }
         };
+        // Pair bits lie in the columns x0..x1 (so do the flags): only the words over them
+        // are computed, the others cleared.
+        let (k_lo, k_hi) = (x0 / 64, x1.div_ceil(64).min(words));
+        // Only the output columns keep their flags (all of them in a full frame); the
+        // visibility columns beyond are there for their neighbours' pairs.
+        let keep = |k: usize| {
+            let (lo, hi) = (k * 64, k * 64 + 64);
+            bit_range(band.ox0.clamp(lo, hi) - lo, band.ox1.clamp(lo, hi) - lo)
+        };
+        let inner = band.ox0 <= k_lo * 64 && band.ox1 >= k_hi * 64;
         for lr in 0..rows {
             let r = (y0 - ry0) as usize + lr;
-            for k in 0..words {
+            let fr = &mut flags[lr * words..][..words];
+            fr[..k_lo].fill(0);
+            fr[k_hi..].fill(0);
+            for (k, fk) in fr.iter_mut().enumerate().take(k_hi).skip(k_lo) {
                 let mut f = get(across, r, k) | prev(across, r, k);
                 if r + 1 < vrows {
                     f |= get(down, r, k);
@@ -103,19 +129,11 @@ impl Renderer {
                     f |= (next(down, r - 1, k) & get(across, r - 1, k))
                         | (prev(down, r - 1, k) & prev(across, r - 1, k));
                 }
-                flags[lr * words + k] = f;
+                *fk = f;
             }
-        }
-        // Only the output columns keep their flags (all of them in a full frame); the
-        // visibility columns beyond are there for their neighbours' pairs.
-        if band.ox0 > 0 || band.ox1 < wu {
-            for fr in flags.chunks_exact_mut(words) {
-                for (k, f) in fr.iter_mut().enumerate() {
-                    let (lo, hi) = (k * 64, k * 64 + 64);
-                    let keep_lo = band.ox0.clamp(lo, hi) - lo;
-                    let keep_hi = band.ox1.clamp(lo, hi) - lo;
-                    let mask = bit_range(keep_lo, keep_hi);
-                    *f &= mask;
+            if !inner {
+                for (k, f) in fr.iter_mut().enumerate().take(k_hi).skip(k_lo) {
+                    *f &= keep(k);
                 }
             }
         }
@@ -140,17 +158,34 @@ impl Renderer {
     /// shared by two triangles still belongs to exactly one.
     #[inline(never)]
     pub(super) fn subsample_band(&mut self, band: &Band, count: usize) {
+        #[cfg(target_arch = "x86_64")]
+        if simd_avx2() {
+            // SAFETY: the CPU has AVX2.
+            unsafe { self.subsample_avx2(band, count) };
+            return;
+        }
+        self.subsample_s(band, count, false);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn subsample_avx2(&mut self, band: &Band, count: usize) {
+        self.subsample_s(band, count, true);
+    }
+
+    #[inline(always)]
+    fn subsample_s(&mut self, band: &Band, count: usize, avx2: bool) {
         // The common sample counts as constants, so the loops over samples unroll.
         match band.s {
-            2 => self.subsample(band, count, 2),
-            3 => self.subsample(band, count, 3),
-            4 => self.subsample(band, count, 4),
-            s => self.subsample(band, count, s as usize),
+            2 => self.subsample(band, count, 2, avx2),
+            3 => self.subsample(band, count, 3, avx2),
+            4 => self.subsample(band, count, 4, avx2),
+            s => self.subsample(band, count, s as usize, avx2),
         }
     }
 
     #[inline(always)]
-    fn subsample(&mut self, band: &Band, count: usize, s: usize) {
+    fn subsample(&mut self, band: &Band, count: usize, s: usize, avx2: bool) {
         let s2 = s * s;
         let (y0, y1, wu, words) = (band.y0, band.y1, band.w, self.words);
         self.sub_ids.clear();
@@ -172,10 +207,23 @@ impl Renderer {
             sub_doff,
             slot_min,
             tiles,
+            quads,
             part_hidden,
             ..
         } = self;
         let flags = &flags[..words * (y1 - y0) as usize];
+        // The flag rows ORed in groups of four (rows 4q..4q + 3 in group q), so most
+        // boxes that hold no flagged pixel are passed over after two or three reads.
+        quads.clear();
+        for group in flags.chunks(4 * words) {
+            let q = quads.len();
+            quads.extend_from_slice(&group[..words]);
+            for fr in group[words..].chunks_exact(words) {
+                for (a, &b) in quads[q..].iter_mut().zip(fr) {
+                    *a |= b;
+                }
+            }
+        }
         // Which 8 x 8 tiles of the band hold a flagged pixel: rows of `tile_words` u64.
         let tile_words = wu.div_ceil(8).div_ceil(64);
         let tile_rows = (y1 - y0).div_ceil(8) as usize;
@@ -221,7 +269,121 @@ impl Renderer {
                 continue;
             }
             let (x_lo, x_hi) = (t.pb[0] as usize, t.pb[1] as usize);
-            // Small boxes (most): read their flag bits directly; larger ones ask the tiles.
+            let mut prepared = false;
+            // One flagged pixel of the triangle's box: its edge test (unless the caller
+            // made it), then its samples; `continue`s the caller's loop over pixels.
+            macro_rules! pixel {
+                ($px:expr, $py:expr, $tested:expr, $ex:expr, $ey:expr, $ax:expr, $ay:expr, $omax:expr) => {{
+                    let (px, py, tested): (usize, i32, bool) = ($px, $py, $tested);
+                    let (ex, ey, ax, ay, omax): (
+                        &[i64; 3],
+                        &[i64; 3],
+                        &[i64; 3],
+                        &[i64; 3],
+                        &[i64; 3],
+                    ) = ($ex, $ey, $ax, $ay, $omax);
+                    let lr = (py as u32 - y0) as usize;
+                    // First the cheap test: every sample already nearer than the triangle's
+                    // nearest vertex (a third of the tests end here).
+                    let sl = slot[lr * wu + px] as usize;
+                    if slot_min[sl] > t.zmax {
+                        continue;
+                    }
+                    // Edge functions at the pixel's top-left corner (pixel fixed point), scaled
+                    // to the fine grid; the largest sample offset says whether any sample of
+                    // the pixel can be inside.
+                    let (cx, cy) = (px as i64 * ONE, py as i64 * ONE);
+                    let ec: [i64; 3] =
+                        std::array::from_fn(|k| (ex[k] * (cy - ay[k]) - ey[k] * (cx - ax[k])) * ss);
+                    if !tested && ((ec[0] + omax[0]) | (ec[1] + omax[1]) | (ec[2] + omax[2])) < 0 {
+                        continue;
+                    }
+                    if !prepared {
+                        prepared = true;
+                        prepare_samples(t, s, &offs, sub_off, sub_doff);
+                    }
+                    let [dx, dy, d0] = t.d;
+                    let dc = d0 + dx * (px as f32 - t.x0) + dy * (py as f32 - t.y0);
+                    let deps = &mut sub_depth[sl * s2..][..s2];
+                    let ids = &mut sub_ids[sl * s2..][..s2];
+                    let (off, doff) = (&sub_off[..3 * s2], &sub_doff[..s2]);
+                    slot_min[sl] = match s2 {
+                        #[cfg(target_arch = "x86_64")]
+                        // SAFETY: only with AVX2 present.
+                        4 if avx2 => unsafe {
+                            simd::samples::<4>(ec, off, doff, dc, deps, ids, id)
+                        },
+                        #[cfg(target_arch = "x86_64")]
+                        // SAFETY: only with AVX2 present.
+                        16 if avx2 => unsafe {
+                            simd::samples::<16>(ec, off, doff, dc, deps, ids, id)
+                        },
+                        4 => samples::<4>(ec, off, doff, dc, deps, ids, id),
+                        9 => samples::<9>(ec, off, doff, dc, deps, ids, id),
+                        16 => samples::<16>(ec, off, doff, dc, deps, ids, id),
+                        _ => samples_dyn(ec, off, doff, dc, deps, ids, id),
+                    };
+                }};
+            }
+            // Boxes at most BOX_MAX pixels wide (most): their flag bits read once, the
+            // edge test of all their flagged pixels at once.
+            if x_hi - x_lo < BOX_MAX {
+                let n = (y_hi - y_lo + 1) as usize;
+                let first = (y_lo as u32 - y0) as usize;
+                let (q_lo, q_hi) = (first / 4, (first + n - 1) / 4);
+                let mut any = 0u64;
+                for fq in quads[q_lo * words..(q_hi + 1) * words].chunks_exact(words) {
+                    any |= window(fq, x_lo, x_hi);
+                }
+                if any == 0 {
+                    continue;
+                }
+                let mut rows = [0u64; BAND_ROWS as usize];
+                let mut any = 0u64;
+                for (bits, fr) in rows[..n]
+                    .iter_mut()
+                    .zip(flags[first * words..(first + n) * words].chunks_exact(words))
+                {
+                    *bits = window(fr, x_lo, x_hi);
+                    any |= *bits;
+                }
+                if any == 0 {
+                    continue;
+                }
+                let (ex, ey, ax, ay, omax) = edge_setup(t, s);
+                // Corner edge function (plus the largest offset) at the box's first pixel,
+                // and its steps by a column and by a row.
+                let (cx, cy) = (x_lo as i64 * ONE, y_lo as i64 * ONE);
+                let e: [i64; 3] = std::array::from_fn(|k| {
+                    (ex[k] * (cy - ay[k]) - ey[k] * (cx - ax[k])) * ss + omax[k]
+                });
+                let sx = ey.map(|v| -v * ONE * ss);
+                let sy = ex.map(|v| v * ONE * ss);
+                let w = x_hi - x_lo + 1;
+                #[cfg(target_arch = "x86_64")]
+                if avx2 {
+                    // SAFETY: only with AVX2 present.
+                    unsafe { simd::box_masks(&mut rows[..n], w, e, sx, sy) };
+                } else {
+                    box_masks(&mut rows[..n], w, e, sx, sy);
+                }
+                #[cfg(not(target_arch = "x86_64"))]
+                box_masks(&mut rows[..n], w, e, sx, sy);
+                for (r, &row) in rows[..n].iter().enumerate() {
+                    if row == 0 {
+                        continue;
+                    }
+                    let mut bits = row;
+                    while bits != 0 {
+                        let px = x_lo + bits.trailing_zeros() as usize;
+                        bits &= bits - 1;
+                        pixel!(px, y_lo + r as i32, true, &ex, &ey, &ax, &ay, &omax);
+                    }
+                }
+                continue;
+            }
+            // Larger boxes: small ones read their flag bits directly, larger ones ask the
+            // tiles.
             let any = if x_hi - x_lo < 64 && y_hi - y_lo < 8 {
                 let mut any = 0u64;
                 for py in y_lo..y_hi + 1 {
@@ -244,7 +406,6 @@ impl Renderer {
                 continue;
             }
             // Columns x_lo..=x_hi in chunks of at most 64, as bit windows of each flag row.
-            let mut prepared = false;
             let (ex, ey, ax, ay, omax) = edge_setup(t, s);
             for py in y_lo..y_hi + 1 {
                 let lr = (py as u32 - y0) as usize;
@@ -256,45 +417,10 @@ impl Renderer {
                     let mut bits = window(fr, c0, c1);
                     let lo = c0;
                     c0 = c1 + 1;
-                    if bits == 0 {
-                        continue;
-                    }
                     while bits != 0 {
                         let px = lo + bits.trailing_zeros() as usize;
                         bits &= bits - 1;
-                        // Edge functions at the pixel's top-left corner (pixel fixed point),
-                        // scaled to the fine grid; the largest sample offset says whether
-                        // any sample of the pixel can be inside.
-                        // First the cheap test: every sample already nearer than the
-                        // triangle's nearest vertex (a third of the tests end here).
-                        let sl = slot[lr * wu + px] as usize;
-                        if slot_min[sl] > t.zmax {
-                            continue;
-                        }
-                        let (cx, cy) = (px as i64 * ONE, py as i64 * ONE);
-                        let ec: [i64; 3] = std::array::from_fn(|k| {
-                            (ex[k] * (cy - ay[k]) - ey[k] * (cx - ax[k])) * ss
-                        });
-                        let outside =
-                            ((ec[0] + omax[0]) | (ec[1] + omax[1]) | (ec[2] + omax[2])) < 0;
-                        if outside {
-                            continue;
-                        }
-                        if !prepared {
-                            prepared = true;
-                            prepare_samples(t, s, &offs, sub_off, sub_doff);
-                        }
-                        let [dx, dy, d0] = t.d;
-                        let dc = d0 + dx * (px as f32 - t.x0) + dy * (py as f32 - t.y0);
-                        let deps = &mut sub_depth[sl * s2..][..s2];
-                        let ids = &mut sub_ids[sl * s2..][..s2];
-                        let (off, doff) = (&sub_off[..3 * s2], &sub_doff[..s2]);
-                        slot_min[sl] = match s2 {
-                            4 => samples::<4>(ec, off, doff, dc, deps, ids, id),
-                            9 => samples::<9>(ec, off, doff, dc, deps, ids, id),
-                            16 => samples::<16>(ec, off, doff, dc, deps, ids, id),
-                            _ => samples_dyn(ec, off, doff, dc, deps, ids, id),
-                        };
+                        pixel!(px, py, false, &ex, &ey, &ax, &ay, &omax);
                     }
                 }
             }
@@ -371,58 +497,4 @@ fn prepare_samples(t: &RTri, s: usize, offs: &[f32; 16], off: &mut [i64], doff: 
             doff[j * s + i] = dx * offs[i] + dy * offs[j];
         }
     }
-}
-
-/// Test one triangle at the `N` samples of a flagged pixel (`off`: three runs of `N`
-/// edge offsets; `doff`: 1/depth offsets from the corner value `dc`), keeping the
-/// nearer; returns the farthest sample depth afterwards.
-#[inline(always)]
-fn samples<const N: usize>(
-    ec: [i64; 3],
-    off: &[i64],
-    doff: &[f32],
-    dc: f32,
-    deps: &mut [f32],
-    ids: &mut [u32],
-    id: u32,
-) -> f32 {
-    let o0: &[i64; N] = off[..N].try_into().expect("N offsets");
-    let o1: &[i64; N] = off[N..2 * N].try_into().expect("N offsets");
-    let o2: &[i64; N] = off[2 * N..3 * N].try_into().expect("N offsets");
-    let doff: &[f32; N] = doff[..N].try_into().expect("N offsets");
-    let deps: &mut [f32; N] = deps.try_into().expect("N samples");
-    let ids: &mut [u32; N] = ids.try_into().expect("N samples");
-    let mut min = f32::INFINITY;
-    for k in 0..N {
-        let inside = ((ec[0] + o0[k]) | (ec[1] + o1[k]) | (ec[2] + o2[k])) >= 0;
-        let d = dc + doff[k];
-        let win = inside & (d > deps[k]);
-        deps[k] = if win { d } else { deps[k] };
-        ids[k] = if win { id } else { ids[k] };
-        min = min.min(deps[k]);
-    }
-    min
-}
-
-/// [`samples`] for any sample count.
-fn samples_dyn(
-    ec: [i64; 3],
-    off: &[i64],
-    doff: &[f32],
-    dc: f32,
-    deps: &mut [f32],
-    ids: &mut [u32],
-    id: u32,
-) -> f32 {
-    let n = deps.len();
-    let mut min = f32::INFINITY;
-    for k in 0..n {
-        let inside = ((ec[0] + off[k]) | (ec[1] + off[n + k]) | (ec[2] + off[2 * n + k])) >= 0;
-        let d = dc + doff[k];
-        let win = inside & (d > deps[k]);
-        deps[k] = if win { d } else { deps[k] };
-        ids[k] = if win { id } else { ids[k] };
-        min = min.min(deps[k]);
-    }
-    min
 }

@@ -44,17 +44,19 @@
 //! Module layout: [`parts`] finds the closed parts of a mesh; [`setup`] projects the
 //! vertices and sets up triangles (stages 1-2); [`coherence`] decides what a sequence
 //! frame redraws; [`visibility`] bins triangles and rasterises the pixel centres (stage
-//! 3); [`edges`] flags discontinuities and takes the coverage samples (stages 4-5);
-//! [`shading`] gathers and lights the pixels (stage 6), with the row's gather and sRGB
-//! encoding in [`rows`]; [`kernels`] holds the innermost loops of stages 3-4. The loops
-//! of `kernels` and `rows` have AVX2 twins giving the same bits. This file holds the shared types, the constants and
-//! [`Renderer`] itself.
+//! 3); [`edges`] flags discontinuities and takes the coverage samples (stages 4-5),
+//! with the innermost loops of the samples in [`samples`]; [`shading`] gathers and
+//! lights the pixels (stage 6), with the row's gather and sRGB encoding in [`rows`];
+//! [`kernels`] holds the innermost loops of stages 3-4. The loops of `kernels`, `rows`
+//! and `samples` have AVX2 twins giving the same bits. This file holds the shared types,
+//! the constants and [`Renderer`] itself.
 
 mod coherence;
 mod edges;
 mod kernels;
 mod parts;
 mod rows;
+mod samples;
 mod setup;
 mod shading;
 #[cfg(test)]
@@ -278,6 +280,8 @@ pub struct Renderer {
     down: Vec<u64>,
     /// 8 x 8 tiles of the band holding a flagged pixel.
     tiles: Vec<u64>,
+    /// The band's flag rows ORed by four.
+    quads: Vec<u64>,
     groups: Vec<(u32, u32, f32, f32)>,
     /// The row's runs of one look: first column and look.
     runs: Vec<(u32, u8)>,
