@@ -504,6 +504,12 @@ impl Renderer {
                         kind[x] = KIND_EDGE;
                         let sl = slot[lr * wu + x] as usize;
                         let sub = &sub_ids[sl * s2..][..s2];
+                        // Every sample on the centre's triangle (a third of the flagged
+                        // pixels): the centre's shading, as below, without the groups.
+                        if sub.iter().all(|&sid| sid == ids[x]) && ids[x] != NONE {
+                            kind[x] = KIND_DIRECT;
+                            continue;
+                        }
                         groups.clear();
                         let mut bg_count = 0u32;
                         for (j, sub_row) in sub.chunks_exact(s).enumerate() {
