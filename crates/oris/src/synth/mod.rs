@@ -7,8 +7,8 @@
 //! starts; never re-estimated). An emotion mark starts its emotion at the first phone after
 //! it and holds it until the next emotion mark. Words are placed on the phones through the
 //! lexicon. Synthesizers are programs found at run time; a missing one is an error naming
-//! the package to install. Flite ([`flite`]) and espeak-ng behind its helper program
-//! ([`espeak`]) are the two here; another (Piper, a cloud voice) implements [`Synthesizer`].
+//! the package to install. Flite ([`Flite`]) and espeak-ng behind its helper program
+//! ([`EspeakSynth`]) are the two here; another (Piper, a cloud voice) implements [`Synthesizer`].
 
 use crate::error::{Error, Result};
 use crate::source::{Speech, Word};
