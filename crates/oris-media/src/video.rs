@@ -200,9 +200,16 @@ impl VideoSpec {
 /// or a value it cannot parse, and encodes without it (exit 0), so `subme=abc` or a
 /// misspelt key would be dropped silently. One black 64x64 frame is encoded with them
 /// (about 0.07 s of CPU, only for options other than the default) and every "Error parsing
-/// option" x264 reports is the error.
-fn check_x264_params(ffmpeg: &Path, params: &str) -> Result<(), MediaError> {
-    let out = Command::new(ffmpeg)
+/// option" x264 reports is the error. Checked when an encoder is started, not again when
+/// an early one is replaced for another audio rate; a missing ffmpeg is left to the start.
+fn check_x264_params(params: &str) -> Result<(), MediaError> {
+    if params.is_empty() || params == DEFAULT_X264_PARAMS {
+        return Ok(());
+    }
+    let Ok(ffmpeg) = locate(FFMPEG_ENV, "ffmpeg", None) else {
+        return Ok(());
+    };
+    let out = Command::new(&ffmpeg)
         .args([
             "-hide_banner",
             "-nostats",
@@ -215,7 +222,7 @@ fn check_x264_params(ffmpeg: &Path, params: &str) -> Result<(), MediaError> {
         .args(["-c:v", "libx264", "-x264-params", params, "-f", "null", "-"])
         .stdin(Stdio::null())
         .output()
-        .map_err(|e| MediaError::io(ffmpeg, "run ffmpeg to check the x264 options", e))?;
+        .map_err(|e| MediaError::io(&ffmpeg, "run ffmpeg to check the x264 options", e))?;
     let stderr = String::from_utf8_lossy(&out.stderr);
     let bad: Vec<&str> = stderr
         .lines()
@@ -276,6 +283,7 @@ impl VideoEncoder {
     /// Checks the spec, finds ffmpeg and starts it writing to a temp file beside `output`.
     pub fn start(spec: VideoSpec, output: &Path) -> Result<Self, MediaError> {
         spec.validate()?;
+        check_x264_params(&spec.x264_params)?;
         let rate = spec
             .audio
             .as_deref()
@@ -305,6 +313,7 @@ impl VideoEncoder {
             ..spec.clone()
         }
         .validate()?;
+        check_x264_params(&spec.x264_params)?;
         let mut enc = Self::spawn(spec, output, Some(expected_rate))?;
         enc.early = Some((audio, expected_rate));
         Ok(enc)
@@ -314,9 +323,6 @@ impl VideoEncoder {
         crate::refuse_special(output)?;
         let ffmpeg = locate(FFMPEG_ENV, "ffmpeg", None)
             .map_err(|env_value| MediaError::FfmpegMissing { env_value })?;
-        if !spec.x264_params.is_empty() && spec.x264_params != DEFAULT_X264_PARAMS {
-            check_x264_params(&ffmpeg, &spec.x264_params)?;
-        }
         let name = output
             .file_name()
             .ok_or_else(|| {

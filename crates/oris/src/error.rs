@@ -137,7 +137,7 @@ impl Staged {
 
 /// Extensions of image formats other than PNG: a PNG is not written under one of them
 /// (`oris pose -o face.jpg` wrote PNG bytes into face.jpg).
-const OTHER_IMAGE_EXTENSIONS: [&str; 14] = [
+pub(crate) const OTHER_IMAGE_EXTENSIONS: [&str; 14] = [
     "jpg", "jpeg", "gif", "bmp", "tif", "tiff", "webp", "avif", "svg", "exr", "hdr", "tga", "ico",
     "ppm",
 ];

@@ -26,39 +26,38 @@ fn is_video_path(out: &Path) -> bool {
         .is_some_and(|e| VIDEO_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
 }
 
-/// Extensions of videos and images that oris does not write as a performance (it writes
-/// H.264 and AAC into the containers above, or PNG frames into a folder): a path ending in
-/// one is refused, not taken for a folder of that name.
-const REFUSED_EXTENSIONS: [&str; 19] = [
-    "avi", "webm", "gif", "wmv", "flv", "mpg", "mpeg", "ts", "ogv", "3gp", "mxf", "apng", "png",
-    "jpg", "jpeg", "tif", "tiff", "bmp", "webp",
+/// Extensions of other video formats: a path ending in one is refused, not taken for a
+/// folder of frames of that name (oris writes H.264 and AAC into the containers above, or
+/// PNG frames into a folder).
+const OTHER_VIDEO_EXTENSIONS: [&str; 12] = [
+    "avi", "webm", "gif", "wmv", "flv", "mpg", "mpeg", "ts", "ogv", "3gp", "mxf", "apng",
 ];
 
 /// Whether the performance can be written to `out`: a video file (.mp4, .mov, .mkv, .m4v)
-/// or a folder of PNG frames; an extension of another video or image format is an error
-/// naming the path (`-o out.avi` once made a folder of frames called out.avi).
+/// or a folder of PNG frames; an extension of another video or of an image format
+/// (.png, .jpg, .tif, .webp, ...) is an error naming the path (`-o
+/// out.avi` once made a folder of frames called out.avi).
 pub fn check_output_path(out: &Path) -> Result<()> {
     let Some(ext) = out.extension().and_then(|e| e.to_str()) else {
         return Ok(());
     };
     let ext = ext.to_ascii_lowercase();
-    if REFUSED_EXTENSIONS.contains(&ext.as_str()) {
-        return Err(Error::input(format!(
-            "{}: oris writes the video as {} (H.264 and AAC), or PNG frames into a folder \
-             (a name without an extension), not as .{ext}{}",
-            out.display(),
-            VIDEO_EXTENSIONS.map(|e| format!(".{e}")).join(", "),
-            if matches!(
-                ext.as_str(),
-                "png" | "jpg" | "jpeg" | "tif" | "tiff" | "bmp" | "webp"
-            ) {
-                "; `oris pose` renders one still"
-            } else {
-                "; convert it with ffmpeg"
-            }
-        )));
+    let video = OTHER_VIDEO_EXTENSIONS.contains(&ext.as_str());
+    let still = ext == "png" || crate::error::OTHER_IMAGE_EXTENSIONS.contains(&ext.as_str());
+    if !(video || still) {
+        return Ok(());
     }
-    Ok(())
+    Err(Error::input(format!(
+        "{}: oris writes the video as {} (H.264 and AAC), or PNG frames into a folder (a \
+         name without an extension), not as .{ext}{}",
+        out.display(),
+        VIDEO_EXTENSIONS.map(|e| format!(".{e}")).join(", "),
+        if video {
+            "; convert it with ffmpeg"
+        } else {
+            "; `oris pose` renders one still"
+        }
+    )))
 }
 
 /// fps as a rational the encoder takes (integers exactly; 29.97 as 30000/1001).
