@@ -165,6 +165,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::needless_range_loop)] // (two rows read at each dimension)
     fn spreads_move_part_of_the_way_and_c0_stays() {
         // every dimension spread 1 (about a mean of 1), the model's 4
         let f = frames([1.0; DIM]);

@@ -1,21 +1,35 @@
-//! The power spectrum of a real frame: a radix-2 complex FFT of half the size on the packed
-//! even/odd samples, then the split step that turns it into the spectrum of the real input.
-//! Double precision throughout, as sphinxbase's float build computes its frames.
+//! The power spectrum of a real frame: a complex FFT of half the size on the packed
+//! even/odd samples (rustfft's scalar planner: the same algorithm and so the same bits on
+//! every machine, where its SIMD planners choose by the CPU), then the split step that turns
+//! it into the spectrum of the real input. Double precision throughout, as sphinxbase's
+//! float build computes its frames.
 
+use rustfft::num_complex::Complex;
+use rustfft::{Fft, FftPlannerScalar};
 use std::f64::consts::PI;
+use std::sync::Arc;
 
-/// A power-spectrum plan for one FFT size (a power of two, at least 4): twiddles and the
-/// bit-reversal permutation made once, used for every frame.
-#[derive(Clone, Debug)]
+/// A power-spectrum plan for one FFT size (a power of two, at least 4): the half-size FFT's
+/// plan and the split step's twiddles, made once, used for every frame.
+#[derive(Clone)]
 pub(crate) struct PowerSpectrum {
     n: usize,
-    /// The half-size complex FFT's twiddles, exp(-2 pi i k / (n/2)), stage by stage: the
-    /// stage of butterflies `m` apart uses those of k = j n/(4m) for j < m, at `m - 1..2m - 1`.
-    twiddle: Vec<(f64, f64)>,
+    half: Arc<dyn Fft<f64>>,
     /// exp(-2 pi i k / n) for k <= n/2: the split step's twiddles.
     split: Vec<(f64, f64)>,
-    /// Bit-reversed index of each of the n/2 complex points.
-    reverse: Vec<usize>,
+}
+
+impl std::fmt::Debug for PowerSpectrum {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PowerSpectrum").field("n", &self.n).finish()
+    }
+}
+
+/// Working memory of [`PowerSpectrum::power`], kept between frames.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct FftScratch {
+    points: Vec<Complex<f64>>,
+    scratch: Vec<Complex<f64>>,
 }
 
 impl PowerSpectrum {
@@ -25,78 +39,36 @@ impl PowerSpectrum {
             n >= 4 && n.is_power_of_two(),
             "FFT size {n} is not a power of two >= 4"
         );
-        let h = n / 2;
-        let once: Vec<(f64, f64)> = (0..h / 2)
-            .map(|k| {
-                let a = -2.0 * PI * k as f64 / h as f64;
-                (a.cos(), a.sin())
-            })
-            .collect();
-        let mut twiddle = Vec::with_capacity(h);
-        let mut half = 1;
-        while half < h {
-            twiddle.extend(once.iter().step_by(h / (2 * half)).take(half));
-            half *= 2;
-        }
-        let split = (0..=h)
+        let split = (0..=n / 2)
             .map(|k| {
                 let a = -2.0 * PI * k as f64 / n as f64;
                 (a.cos(), a.sin())
             })
             .collect();
-        let bits = h.trailing_zeros();
-        let reverse = (0..h)
-            .map(|i| {
-                if bits == 0 {
-                    0
-                } else {
-                    i.reverse_bits() >> (usize::BITS - bits)
-                }
-            })
-            .collect();
         PowerSpectrum {
             n,
-            twiddle,
+            half: FftPlannerScalar::new().plan_fft_forward(n / 2),
             split,
-            reverse,
         }
     }
 
-    /// |X[k]|^2 for k = 0..=n/2 of the real frame `x` (length n) into `out` (length n/2+1);
-    /// `work` is scratch of n/2 complex points.
-    pub(crate) fn power(&self, x: &[f64], work: &mut Vec<(f64, f64)>, out: &mut [f64]) {
-        let n = self.n;
-        let h = n / 2;
-        debug_assert_eq!(x.len(), n);
+    /// |X[k]|^2 for k = 0..=n/2 of the real frame `x` (length n) into `out` (length n/2+1).
+    pub(crate) fn power(&self, x: &[f64], work: &mut FftScratch, out: &mut [f64]) {
+        let h = self.n / 2;
+        debug_assert_eq!(x.len(), self.n);
         debug_assert_eq!(out.len(), h + 1);
-        // (every point is written by the permutation: only the length matters)
-        work.resize(h, (0.0, 0.0));
-        for (&r, pair) in self.reverse.iter().zip(x.chunks_exact(2)) {
-            work[r] = (pair[0], pair[1]);
-        }
-        // Iterative radix-2 butterflies over the h packed points (slices rather than
-        // indices, so that no bound is checked in the loop; the arithmetic is the same).
-        let mut len = 2;
-        while len <= h {
-            let half = len / 2;
-            let twiddles = &self.twiddle[half - 1..len - 1];
-            for group in work.chunks_exact_mut(len) {
-                let (low, high) = group.split_at_mut(half);
-                for ((a, b), &(wr, wi)) in low.iter_mut().zip(high.iter_mut()).zip(twiddles) {
-                    let (br, bi) = *b;
-                    let tr = br * wr - bi * wi;
-                    let ti = br * wi + bi * wr;
-                    let (ar, ai) = *a;
-                    *a = (ar + tr, ai + ti);
-                    *b = (ar - tr, ai - ti);
-                }
-            }
-            len *= 2;
-        }
+        work.points.clear();
+        work.points
+            .extend(x.chunks_exact(2).map(|p| Complex::new(p[0], p[1])));
+        work.scratch
+            .resize(self.half.get_inplace_scratch_len(), Complex::new(0.0, 0.0));
+        self.half
+            .process_with_scratch(&mut work.points, &mut work.scratch);
+        let z = &work.points;
         // Split: X[k] = E[k] + W^k O[k], E = (Z[k] + conj Z[h-k]) / 2, O = (Z[k] - conj Z[h-k]) / 2i.
         for (k, (o, &(wr, wi))) in out.iter_mut().zip(&self.split).enumerate() {
-            let (zr, zi) = work[if k == h { 0 } else { k }];
-            let (cr, ci) = work[if k == 0 { 0 } else { h - k }];
+            let Complex { re: zr, im: zi } = z[if k == h { 0 } else { k }];
+            let Complex { re: cr, im: ci } = z[if k == 0 { 0 } else { h - k }];
             let (er, ei) = (0.5 * (zr + cr), 0.5 * (zi - ci));
             let (or, oi) = (0.5 * (zi + ci), -0.5 * (zr - cr));
             let xr = er + or * wr - oi * wi;
@@ -119,7 +91,7 @@ mod tests {
                 .collect();
             let plan = PowerSpectrum::new(n);
             let mut out = vec![0.0; n / 2 + 1];
-            plan.power(&x, &mut Vec::new(), &mut out);
+            plan.power(&x, &mut FftScratch::default(), &mut out);
             for (k, &got) in out.iter().enumerate() {
                 let (mut re, mut im) = (0.0, 0.0);
                 for (t, &v) in x.iter().enumerate() {

@@ -7,7 +7,7 @@
 //! (sphinxbase's `mfcc_t`), each cepstral sum rounded to f32 after every term as the C code's
 //! `float +=` does.
 
-use super::fft::PowerSpectrum;
+use super::fft::{FftScratch, PowerSpectrum};
 use super::{FeatParams, FrontEndError, Transform, N_CEP};
 
 /// The log of a mel energy that is zero or negative (sphinxbase's floor).
@@ -120,7 +120,7 @@ pub(crate) struct Analysis {
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Scratch {
     frame: Vec<f64>,
-    work: Vec<(f64, f64)>,
+    work: FftScratch,
     spectrum: Vec<f64>,
     log_mel: Vec<f64>,
 }

@@ -1,10 +1,13 @@
 //! The Gaussian kernels of senone scoring: each codebook stream's parameters laid out for
-//! registers, every Gaussian's log density at two frames at once, the top N of them, and a
+//! registers, every Gaussian's log density at four frames at once, the top N of them, and a
 //! fast natural log.
 //!
-//! Contract: the arithmetic is plain `f32` without fused multiply-adds, in a fixed order, so
-//! that the AVX2 build of a caller gives the same bits as the scalar one; nothing here
-//! allocates per frame or panics on non-finite values.
+//! Contract: the arithmetic is `f32` in a fixed order, each Gaussian dimension's distance
+//! taken off by one fused multiply-add (`f32::mul_add`, rounded once wherever it runs: the
+//! FMA instruction in the AVX2 build, in the scalar one the CPU's own or libm's exact
+//! `fmaf`), and no other contraction, so that the AVX2 build of a caller gives the same bits
+//! as the scalar one on every machine; nothing here allocates per frame or panics on
+//! non-finite values.
 
 use crate::model::AcousticModel;
 
@@ -88,7 +91,8 @@ pub(super) fn evaluate<const F: usize>(
                 let y = x[i][d];
                 for k in 0..LANES {
                     let e = y - m[k];
-                    a[i][k] -= e * e * h[k];
+                    // a - (e h) e, rounded once
+                    a[i][k] = (-(e * h[k])).mul_add(e, a[i][k]);
                 }
             }
         }
@@ -196,11 +200,8 @@ fn rank(acc: &[f32], threshold: f32, score: &mut [f32], index: &mut [u16]) -> us
     for (w, group) in acc[..base].chunks(4 * LANES).enumerate() {
         let mut mask = 0u64;
         for (c, chunk) in group.chunks_exact(LANES).enumerate() {
-            let mut bits = 0u32;
-            for (k, &v) in chunk.iter().enumerate() {
-                bits |= u32::from(v >= threshold) << k;
-            }
-            mask |= u64::from(bits) << (c * LANES);
+            let chunk: &[f32; LANES] = chunk.try_into().expect("a chunk");
+            mask |= u64::from(at_or_above(chunk, threshold)) << (c * LANES);
         }
         while mask != 0 {
             let k = mask.trailing_zeros() as usize;
@@ -222,6 +223,17 @@ fn rank(acc: &[f32], threshold: f32, score: &mut [f32], index: &mut [u16]) -> us
         return n;
     }
     filled
+}
+
+/// Bit `k` set where `chunk[k] >= threshold` (a vector compare and a move of its sign bits).
+#[inline(always)]
+fn at_or_above(chunk: &[f32; LANES], threshold: f32) -> u32 {
+    let above: [bool; LANES] = std::array::from_fn(|k| chunk[k] >= threshold);
+    let mut bits = 0u32;
+    for (k, &a) in above.iter().enumerate() {
+        bits |= u32::from(a) << k;
+    }
+    bits
 }
 
 #[cfg(test)]

@@ -188,7 +188,9 @@ impl<'m> SenoneScorer<'m> {
         }
         for (block, rows) in frames.chunks(BLOCK).zip(out.chunks_mut(BLOCK * self.n_out)) {
             #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx2") {
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
                 // SAFETY: the CPU has AVX2.
                 unsafe { self.block_avx2(block, rows, scratch) };
                 continue;
@@ -197,10 +199,10 @@ impl<'m> SenoneScorer<'m> {
         }
     }
 
-    /// [`SenoneScorer::block`] compiled for AVX2 (without FMA, so the results are the same
-    /// bits as without AVX2).
+    /// [`SenoneScorer::block`] compiled for AVX2 and FMA (the kernels' one fused multiply-add
+    /// per dimension is exact either way, so the results are the same bits as without them).
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     unsafe fn block_avx2(
         &self,
         frames: &[[f32; FEATURE_LEN]],
@@ -271,7 +273,9 @@ impl<'m> SenoneScorer<'m> {
                     let at = (b * ns + f) * tn;
                     let best = tops[at].max(fl);
                     sum += best;
-                    for j in 0..tn {
+                    // (the best's own is exp(0), exactly 1)
+                    density[at] = 1.0;
+                    for j in 1..tn {
                         density[at + j] = (tops[at + j].max(fl) - best).exp();
                     }
                 }
@@ -413,5 +417,62 @@ impl<'s, 'm> RelativeScores<'s, 'm> {
         }
         let k = t - start;
         &self.chunk[k * width..(k + 1) * width]
+    }
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::*;
+
+    /// The AVX2 and FMA build of a block of frames gives the scalar build's bits: the
+    /// contract that makes scores (and so alignments) the same on every machine.
+    #[test]
+    fn the_avx2_build_gives_the_scalar_bits() {
+        let model = match AcousticModel::load_debian() {
+            Ok(m) => m,
+            Err(e) => {
+                eprintln!("SKIPPED: install pocketsphinx-en-us ({e})");
+                return;
+            }
+        };
+        if !(std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma"))
+        {
+            eprintln!("SKIPPED: this CPU has no AVX2 and FMA");
+            return;
+        }
+        let senones: Vec<u16> = (0..model.mdef.n_senones() as u16).step_by(5).collect();
+        let scorer = SenoneScorer::new(&model, &senones);
+        // frames near one Gaussian of each stream, deterministic
+        let cb = &model.codebooks;
+        let mut state = 12_345u32;
+        let mut next = move || {
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (state >> 8) as f32 / (1u32 << 24) as f32 - 0.5
+        };
+        let frames: Vec<[f32; FEATURE_LEN]> = (0..BLOCK)
+            .map(|t| {
+                let mut x = [0f32; FEATURE_LEN];
+                for f in 0..3 {
+                    let (m, v) = (cb.mean(t % 40, f, t % 128), cb.variance(t % 40, f, t % 128));
+                    for d in 0..13 {
+                        x[f * 13 + d] = m[d] + 2.0 * next() * v[d].sqrt();
+                    }
+                }
+                x
+            })
+            .collect();
+        let n = scorer.n_senones();
+        let (mut plain, mut avx2) = (vec![0f32; BLOCK * n], vec![0f32; BLOCK * n]);
+        scorer.block(&frames, &mut plain, &mut Scratch::new(&scorer));
+        // SAFETY: the CPU has AVX2 and FMA (checked above).
+        unsafe { scorer.block_avx2(&frames, &mut avx2, &mut Scratch::new(&scorer)) };
+        let differ = plain
+            .iter()
+            .zip(&avx2)
+            .filter(|(a, b)| a.to_bits() != b.to_bits())
+            .count();
+        assert_eq!(differ, 0, "{differ} of {} scores differ", plain.len());
+        assert!(plain.iter().all(|v| v.is_finite()));
     }
 }
