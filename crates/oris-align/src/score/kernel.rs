@@ -11,6 +11,64 @@
 
 use crate::model::AcousticModel;
 
+/// What a kernel may use beyond the baseline instructions: [`Portable`] everywhere, or
+/// [`Avx2`], a value that exists only where the CPU has AVX2 and FMA. Each gives the same
+/// results.
+pub(super) trait Isa: Copy {
+    /// Bit `k` set where `chunk[k] >= threshold`.
+    fn at_or_above(self, chunk: &[f32; LANES], threshold: f32) -> u32;
+}
+
+/// The baseline instructions.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Portable;
+
+impl Isa for Portable {
+    #[inline(always)]
+    fn at_or_above(self, chunk: &[f32; LANES], threshold: f32) -> u32 {
+        let mut bits = 0u32;
+        for (k, &v) in chunk.iter().enumerate() {
+            bits |= u32::from(v >= threshold) << k;
+        }
+        bits
+    }
+}
+
+/// AVX2 and FMA, checked: made only by [`Avx2::detect`].
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Avx2(());
+
+#[cfg(target_arch = "x86_64")]
+impl Avx2 {
+    /// The token, where the CPU has AVX2 and FMA.
+    pub(super) fn detect() -> Option<Avx2> {
+        (std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma"))
+            .then_some(Avx2(()))
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Isa for Avx2 {
+    #[inline(always)]
+    fn at_or_above(self, chunk: &[f32; LANES], threshold: f32) -> u32 {
+        use std::arch::x86_64::{
+            _mm256_cmp_ps, _mm256_loadu_ps, _mm256_movemask_ps, _mm256_set1_ps, _CMP_GE_OQ,
+        };
+        const { assert!(LANES == 16) };
+        // SAFETY: an `Avx2` exists only where the CPU has AVX2 (`detect`); the two loads
+        // read the chunk's 16 values.
+        unsafe {
+            let t = _mm256_set1_ps(threshold);
+            let low = _mm256_loadu_ps(chunk.as_ptr());
+            let high = _mm256_loadu_ps(chunk.as_ptr().add(8));
+            let low = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_GE_OQ>(low, t)) as u32;
+            let high = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_GE_OQ>(high, t)) as u32;
+            low | (high << 8)
+        }
+    }
+}
+
 /// Gaussians evaluated together in registers (two AVX vectors, four SSE ones).
 pub(super) const LANES: usize = 16;
 
@@ -138,7 +196,8 @@ pub(super) fn fast_ln(x: f32) -> f32 {
 /// values at or above it are ranked (a vectorised pass, then a scan whose branch nearly
 /// always goes the same way).
 #[inline(always)]
-pub(super) fn select_top(
+pub(super) fn select_top<I: Isa>(
+    isa: I,
     acc: &[f32],
     lane_max: &[f32; LANES],
     score: &mut [f32],
@@ -161,19 +220,25 @@ pub(super) fn select_top(
                 threshold
             };
         }
-        if rank(acc, threshold, score, index) == n {
+        if rank(isa, acc, threshold, score, index) == n {
             return;
         }
     }
     // Fewer than n values at or above the bound (NaN) or a small codebook: rank them all.
-    rank(acc, f32::NEG_INFINITY, score, index);
+    rank(isa, acc, f32::NEG_INFINITY, score, index);
 }
 
 /// Ranks the values of `acc` not below `threshold` into the top `score.len()`; returns how
 /// many slots were filled. Chunk by chunk, a mask of the values at or above the threshold
 /// (a vector compare) says which few to look at.
 #[inline(always)]
-fn rank(acc: &[f32], threshold: f32, score: &mut [f32], index: &mut [u16]) -> usize {
+fn rank<I: Isa>(
+    isa: I,
+    acc: &[f32],
+    threshold: f32,
+    score: &mut [f32],
+    index: &mut [u16],
+) -> usize {
     let n = score.len();
     let mut filled = 0;
     let mut consider = |k: usize, v: f32| {
@@ -201,7 +266,7 @@ fn rank(acc: &[f32], threshold: f32, score: &mut [f32], index: &mut [u16]) -> us
         let mut mask = 0u64;
         for (c, chunk) in group.chunks_exact(LANES).enumerate() {
             let chunk: &[f32; LANES] = chunk.try_into().expect("a chunk");
-            mask |= u64::from(at_or_above(chunk, threshold)) << (c * LANES);
+            mask |= u64::from(isa.at_or_above(chunk, threshold)) << (c * LANES);
         }
         while mask != 0 {
             let k = mask.trailing_zeros() as usize;
@@ -225,20 +290,9 @@ fn rank(acc: &[f32], threshold: f32, score: &mut [f32], index: &mut [u16]) -> us
     filled
 }
 
-/// Bit `k` set where `chunk[k] >= threshold` (a vector compare and a move of its sign bits).
-#[inline(always)]
-fn at_or_above(chunk: &[f32; LANES], threshold: f32) -> u32 {
-    let above: [bool; LANES] = std::array::from_fn(|k| chunk[k] >= threshold);
-    let mut bits = 0u32;
-    for (k, &a) in above.iter().enumerate() {
-        bits |= u32::from(a) << k;
-    }
-    bits
-}
-
 #[cfg(test)]
 mod tests {
-    use super::{select_top, LANES};
+    use super::{select_top, Isa, Portable, LANES};
 
     fn lanes(acc: &[f32]) -> [f32; LANES] {
         let mut m = [f32::NEG_INFINITY; LANES];
@@ -252,7 +306,7 @@ mod tests {
     fn top_n_is_the_best_in_order() {
         let acc = [0.5, -3.0, 7.0, 2.0, 7.5, -1.0, 6.0, 0.0];
         let (mut s, mut i) = ([0f32; 4], [0u16; 4]);
-        select_top(&acc, &lanes(&acc), &mut s, &mut i);
+        select_top(Portable, &acc, &lanes(&acc), &mut s, &mut i);
         assert_eq!(s, [7.5, 7.0, 6.0, 2.0]);
         assert_eq!(i, [4, 2, 6, 3]);
     }
@@ -274,7 +328,7 @@ mod tests {
                 .collect();
             sorted.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
             let (mut s, mut i) = ([0f32; 4], [0u16; 4]);
-            select_top(&acc, &lanes(&acc), &mut s, &mut i);
+            select_top(Portable, &acc, &lanes(&acc), &mut s, &mut i);
             assert_eq!(
                 s.to_vec(),
                 sorted[..4].iter().map(|p| p.0).collect::<Vec<_>>()
@@ -286,11 +340,44 @@ mod tests {
         }
         let (mut s, mut i) = ([0f32; 4], [9u16; 4]);
         select_top(
+            Portable,
             &[f32::NAN; 128],
             &[f32::NEG_INFINITY; LANES],
             &mut s,
             &mut i,
         );
         assert_eq!(i, [0, 1, 2, 3]);
+    }
+
+    /// The AVX2 mask is the portable one, NaN, infinities and ties included.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx2_mask_is_the_portable_one() {
+        let Some(avx2) = super::Avx2::detect() else {
+            eprintln!("SKIPPED: this CPU has no AVX2 and FMA");
+            return;
+        };
+        let special = [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 0.0, -0.0, 1.5];
+        let mut state = 7u32;
+        let (mut some, mut not_all) = (0, 0);
+        for round in 0..2000 {
+            let chunk: [f32; LANES] = std::array::from_fn(|_| {
+                state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                match state >> 29 {
+                    0 => special[(state >> 8) as usize % special.len()],
+                    _ => ((state >> 12) % 7) as f32 - 3.0,
+                }
+            });
+            let threshold = special[round % special.len()];
+            let want = Portable.at_or_above(&chunk, threshold);
+            assert_eq!(
+                avx2.at_or_above(&chunk, threshold),
+                want,
+                "{chunk:?} >= {threshold}"
+            );
+            some += usize::from(want != 0);
+            not_all += usize::from(want != 0xffff);
+        }
+        assert!(some > 500 && not_all > 500, "{some} {not_all}");
     }
 }

@@ -19,7 +19,9 @@ mod kernel;
 use crate::model::{AcousticModel, FEATURE_LEN, LOG_STEP};
 use crate::spread::Normalisation;
 
-use kernel::{evaluate, fast_ln, precompute, select_top, Stream, LANES};
+#[cfg(target_arch = "x86_64")]
+use kernel::Avx2;
+use kernel::{evaluate, fast_ln, precompute, select_top, Isa, Portable, Stream, LANES};
 
 /// Gaussians kept per codebook and stream (pocketsphinx's `-topn` default).
 pub const TOP_N: usize = 4;
@@ -188,14 +190,12 @@ impl<'m> SenoneScorer<'m> {
         }
         for (block, rows) in frames.chunks(BLOCK).zip(out.chunks_mut(BLOCK * self.n_out)) {
             #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-            {
-                // SAFETY: the CPU has AVX2.
-                unsafe { self.block_avx2(block, rows, scratch) };
+            if let Some(avx2) = Avx2::detect() {
+                // SAFETY: the CPU has AVX2 and FMA (the token says so).
+                unsafe { self.block_avx2(avx2, block, rows, scratch) };
                 continue;
             }
-            self.block(block, rows, scratch);
+            self.block(Portable, block, rows, scratch);
         }
     }
 
@@ -205,16 +205,23 @@ impl<'m> SenoneScorer<'m> {
     #[target_feature(enable = "avx2,fma")]
     unsafe fn block_avx2(
         &self,
+        avx2: Avx2,
         frames: &[[f32; FEATURE_LEN]],
         out: &mut [f32],
         scratch: &mut Scratch,
     ) {
-        self.block(frames, out, scratch);
+        self.block(avx2, frames, out, scratch);
     }
 
     /// Scores up to [`BLOCK`] frames into `out` (their rows).
     #[inline(always)]
-    fn block(&self, frames: &[[f32; FEATURE_LEN]], out: &mut [f32], scratch: &mut Scratch) {
+    fn block<I: Isa>(
+        &self,
+        isa: I,
+        frames: &[[f32; FEATURE_LEN]],
+        out: &mut [f32],
+        scratch: &mut Scratch,
+    ) {
         let nb = self.books.len();
         let ns = self.model.codebooks.n_streams();
         let tn = self.options.top_n;
@@ -247,6 +254,7 @@ impl<'m> SenoneScorer<'m> {
                         }
                         let at = ((t * nb + b) * ns + f) * tn;
                         select_top(
+                            isa,
                             &acc[i * padded..i * padded + nd],
                             lane_max,
                             &mut top_score[at..at + tn],
@@ -435,12 +443,10 @@ mod tests {
                 return;
             }
         };
-        if !(std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("fma"))
-        {
+        let Some(avx2) = Avx2::detect() else {
             eprintln!("SKIPPED: this CPU has no AVX2 and FMA");
             return;
-        }
+        };
         let senones: Vec<u16> = (0..model.mdef.n_senones() as u16).step_by(5).collect();
         let scorer = SenoneScorer::new(&model, &senones);
         // frames near one Gaussian of each stream, deterministic
@@ -463,13 +469,13 @@ mod tests {
             })
             .collect();
         let n = scorer.n_senones();
-        let (mut plain, mut avx2) = (vec![0f32; BLOCK * n], vec![0f32; BLOCK * n]);
-        scorer.block(&frames, &mut plain, &mut Scratch::new(&scorer));
+        let (mut plain, mut fast) = (vec![0f32; BLOCK * n], vec![0f32; BLOCK * n]);
+        scorer.block(Portable, &frames, &mut plain, &mut Scratch::new(&scorer));
         // SAFETY: the CPU has AVX2 and FMA (checked above).
-        unsafe { scorer.block_avx2(&frames, &mut avx2, &mut Scratch::new(&scorer)) };
+        unsafe { scorer.block_avx2(avx2, &frames, &mut fast, &mut Scratch::new(&scorer)) };
         let differ = plain
             .iter()
-            .zip(&avx2)
+            .zip(&fast)
             .filter(|(a, b)| a.to_bits() != b.to_bits())
             .count();
         assert_eq!(differ, 0, "{differ} of {} scores differ", plain.len());
