@@ -36,8 +36,9 @@ pub struct LexiconError {
 /// pronunciations are slices of the text compiled in.
 #[derive(Clone, Debug, Default)]
 pub struct Lexicon {
-    /// Normalised word -> its pronunciations: a range of `phones`.
-    entries: HashMap<Cow<'static, str>, (u32, u32)>,
+    /// Normalised word -> its pronunciations: a range of `phones`. Hashed by foldhash (seeded
+    /// per process), not SipHash, which was a fifth of building the embedded dictionary.
+    entries: HashMap<Cow<'static, str>, (u32, u32), foldhash::fast::RandomState>,
     /// Every pronunciation, its symbols separated by spaces; a word's are consecutive (one
     /// allocation for the whole dictionary, not one per word).
     phones: Vec<Cow<'static, str>>,
@@ -63,14 +64,7 @@ fn entries<'t>(
             Some((h, p)) if !p.trim().is_empty() => (h, p.trim()),
             _ => return Some(Err(err(format!("'{line}' has no phones")))),
         };
-        let (word, variant) = match head.rfind('(') {
-            Some(p)
-                if head.ends_with(')') && head[p + 1..head.len() - 1].parse::<u32>().is_ok() =>
-            {
-                (&head[..p], true)
-            }
-            _ => (head, false),
-        };
+        let (word, variant) = split_variant(head);
         if normalise_cow(word).is_empty() {
             return Some(Err(err(format!("'{head}' is not a word"))));
         }
@@ -78,20 +72,113 @@ fn entries<'t>(
     })
 }
 
+/// `word(2)` -> (`word`, a variant); anything else is the word itself.
+fn split_variant(head: &str) -> (&str, bool) {
+    if !head.ends_with(')') {
+        return (head, false);
+    }
+    match head.rfind('(') {
+        Some(p) if head[p + 1..head.len() - 1].parse::<u32>().is_ok() => (&head[..p], true),
+        _ => (head, false),
+    }
+}
+
+/// The embedded text's entries as [`entries`] reads them, found by a plain scan for the
+/// text's own shape (ASCII, `word PH PH ...` with single spaces, `#` comments on a few
+/// lines), each given to `each` as (word as written, variant or not, phones). The test
+/// `embedded_scan_matches_the_general_parser` holds the two to the same pronunciations;
+/// user files keep the general parser and its line-numbered errors.
+fn embedded_entries(text: &'static str, mut each: impl FnMut(&'static str, bool, &'static str)) {
+    // one vectorised search of the whole text finds the line ends and the few comments
+    let bytes = text.as_bytes();
+    let unterminated = (!bytes.is_empty() && !bytes.ends_with(b"\n")).then_some(bytes.len());
+    let (mut start, mut comment) = (0, None);
+    for end in memchr::memchr2_iter(b'\n', b'#', bytes).chain(unterminated) {
+        if bytes.get(end) == Some(&b'#') {
+            comment = comment.or(Some(end));
+            continue;
+        }
+        let line = match comment.take() {
+            Some(c) => text[start..c].trim_end(),
+            None => &text[start..end],
+        };
+        start = end + 1;
+        if line.is_empty() || line.starts_with(";;;") {
+            continue;
+        }
+        let Some(space) = first_space(line.as_bytes()) else {
+            panic!("the embedded CMUdict's '{line}' has phones");
+        };
+        let head = &line[..space];
+        let (word, variant) = match head.ends_with(')') {
+            true => split_variant(head),
+            false => (head, false),
+        };
+        each(word, variant, &line[space + 1..]);
+    }
+}
+
+/// The first space of `line`, looked for eight bytes at a time.
+fn first_space(line: &[u8]) -> Option<usize> {
+    let blocks = line.chunks_exact(8);
+    let rest = line.len() - blocks.remainder().len();
+    for (k, block) in blocks.enumerate() {
+        let bits = bytes_equal(u64::from_le_bytes(block.try_into().unwrap()), b' ');
+        if bits != 0 {
+            return Some(8 * k + bits.trailing_zeros() as usize / 8);
+        }
+    }
+    (rest..line.len()).find(|&i| line[i] == b' ')
+}
+
+/// The high bit of each byte of `x` that is `b`, the other bits 0 (exact: no carry crosses
+/// from one byte into the next).
+fn bytes_equal(x: u64, b: u8) -> u64 {
+    const LOW7: u64 = 0x7f7f_7f7f_7f7f_7f7f;
+    let y = x ^ (u64::from(b) * 0x0101_0101_0101_0101);
+    !(((y & LOW7) + LOW7) | y | LOW7)
+}
+
+/// True when [`normalise`] would give a word of the embedded text back unchanged: a small
+/// letter or a digit at each end. (The text's words have no capitals and are ASCII, which
+/// `embedded_words_are_normal_when_their_ends_are` proves, so only the ends are looked at.)
+fn has_normal_ends(word: &str) -> bool {
+    let edge = |b: Option<&u8>| b.is_some_and(|b| b.is_ascii_lowercase() || b.is_ascii_digit());
+    edge(word.as_bytes().first()) && edge(word.as_bytes().last())
+}
+
 impl Lexicon {
     /// The embedded CMUdict, parsed once on first use (borrowing the compiled-in text).
     pub fn cmudict() -> &'static Lexicon {
         static L: OnceLock<Lexicon> = OnceLock::new();
-        L.get_or_init(|| {
-            let mut l = Lexicon::default();
-            l.entries.reserve(126_000);
-            l.phones.reserve(135_200);
-            for e in entries(CMUDICT, "<embedded cmudict>") {
-                let (word, variant, phones) = e.expect("the embedded CMUdict parses");
-                l.insert(normalise_cow(word), variant, Cow::Borrowed(phones), None);
+        L.get_or_init(Lexicon::parse_cmudict)
+    }
+
+    /// The embedded CMUdict parsed anew, without the cache [`Lexicon::cmudict`] keeps (it
+    /// calls this once): for measuring the parse.
+    pub fn parse_cmudict() -> Lexicon {
+        let mut l = Lexicon::default();
+        l.entries.reserve(126_000);
+        l.phones.reserve(135_200);
+        embedded_entries(CMUDICT, |word, variant, phones| {
+            let key = if has_normal_ends(word) {
+                Cow::Borrowed(word)
+            } else {
+                normalise_cow(word)
+            };
+            assert!(!key.is_empty(), "the embedded CMUdict's '{word}' is a word");
+            // nearly every word is new: one probe of the table; a word seen before (a
+            // variant, or two spellings of one key) is put back and goes through `insert`
+            let end = l.phones.len() as u32;
+            match l.entries.insert(key.clone(), (end, end + 1)) {
+                None => l.phones.push(Cow::Borrowed(phones)),
+                Some(seen) => {
+                    l.entries.insert(key.clone(), seen);
+                    l.insert(key, variant, Cow::Borrowed(phones), None);
+                }
             }
-            l
-        })
+        });
+        l
     }
 
     /// Add a pronunciation; with `replaced` (one user file's words so far), a word's first
@@ -105,31 +192,22 @@ impl Lexicon {
     ) {
         let clear = !variant && replaced.is_some_and(|r| r.insert(key.to_string()));
         let end = self.phones.len() as u32;
-        match self.entries.get_mut(&key) {
-            None => {
-                self.entries.insert(key, (end, end + 1));
-                self.phones.push(phones);
-            }
-            Some(range) if clear => {
-                // replaced: the old pronunciations are left unreferenced
-                *range = (end, end + 1);
-                self.phones.push(phones);
-            }
-            Some(range) if range.1 == end => {
-                range.1 += 1;
-                self.phones.push(phones);
-            }
-            Some(range) => {
-                // another variant of a word given earlier: its list moves to the end
-                let (a, b) = *range;
-                *range = (end, end + (b - a) + 1);
-                for k in a..b {
-                    let p = self.phones[k as usize].clone();
-                    self.phones.push(p);
-                }
-                self.phones.push(phones);
+        let range = self.entries.entry(key).or_insert((end, end));
+        if clear {
+            // replaced: the old pronunciations are left unreferenced
+            *range = (end, end + 1);
+        } else if range.1 == end {
+            range.1 += 1;
+        } else {
+            // another variant of a word given earlier: its list moves to the end
+            let (a, b) = *range;
+            *range = (end, end + (b - a) + 1);
+            for k in a..b {
+                let p = self.phones[k as usize].clone();
+                self.phones.push(p);
             }
         }
+        self.phones.push(phones);
     }
 
     /// Add entries in CMUdict's format: `word PH PH ...`, a variant as `word(2) ...`, `#`
@@ -301,6 +379,69 @@ mod tests {
         let e = l.add("ok OW1 K EY1\nbroken\n", "c.dict").unwrap_err();
         assert_eq!((e.line, e.source_name.as_str()), (2, "c.dict"));
         assert!(e.to_string().contains("'broken' has no phones"));
+    }
+
+    /// A word's pronunciations as stored, looked up without normalising the key again.
+    fn stored<'l>(l: &'l Lexicon, key: &str) -> Option<&'l [Cow<'static, str>]> {
+        l.entries
+            .get(key)
+            .map(|&(a, b)| &l.phones[a as usize..b as usize])
+    }
+
+    #[test]
+    fn embedded_scan_matches_the_general_parser() {
+        let mut general = Lexicon::default();
+        general.add(CMUDICT, "<embedded cmudict>").unwrap();
+        let scanned = Lexicon::parse_cmudict();
+        assert_eq!(scanned.len(), general.len());
+        // same number of words and each of the general parser's words with the same
+        // pronunciations in the same order: the same lexicon
+        for key in general.entries.keys() {
+            assert_eq!(stored(&scanned, key), stored(&general, key), "{key}");
+        }
+        assert_eq!(Lexicon::cmudict().len(), scanned.len());
+    }
+
+    #[test]
+    fn embedded_words_are_normal_when_their_ends_are() {
+        let mut plain = 0;
+        for e in entries(CMUDICT, "<embedded cmudict>") {
+            let (word, _, _) = e.unwrap();
+            if has_normal_ends(word) {
+                assert_eq!(normalise(word), word);
+                plain += 1;
+            }
+        }
+        assert!(plain > 130_000, "{plain}");
+    }
+
+    #[test]
+    fn embedded_scan_reads_comments_variants_and_an_unterminated_line() {
+        let text = ";;; a comment\n\nabc AH0 B # note # more\nabc(2) EY1 B IY1\n\
+                    ab(c) K\nlonger-than-eight L AO1 NG\n'em AH0 M#\nzed Z EH1 D";
+        let mut scanned = vec![];
+        embedded_entries(text, |w, v, p| scanned.push((w, v, p)));
+        let general: Vec<_> = entries(text, "t").map(Result::unwrap).collect();
+        assert_eq!(scanned, general);
+        assert_eq!(scanned.len(), 6);
+    }
+
+    #[test]
+    fn first_space_is_found_wherever_it_is() {
+        let letters = b"abcdefghijklmnopqrst";
+        for n in 0..=letters.len() {
+            assert_eq!(first_space(&letters[..n]), None);
+            for at in 0..n {
+                let mut line = letters[..n].to_vec();
+                line[at] = b' ';
+                line[n - 1] = b' ';
+                assert_eq!(first_space(&line), Some(at), "{n} {at}");
+            }
+        }
+        // no other byte passes for a space, 0xa0 (a space with the high bit) included
+        let others: Vec<u8> = (0..=255u8).filter(|&b| b != b' ').collect();
+        assert_eq!(first_space(&others), None);
+        assert_eq!(first_space(&[0xa0; 17]), None);
     }
 
     #[test]
