@@ -106,7 +106,7 @@ fn embedded_entries(text: &'static str, mut each: impl FnMut(&'static str, bool,
         if line.is_empty() || line.starts_with(";;;") {
             continue;
         }
-        let Some(space) = first_space(line.as_bytes()) else {
+        let Some(space) = memchr::memchr(b' ', line.as_bytes()) else {
             panic!("the embedded CMUdict's '{line}' has phones");
         };
         let head = &line[..space];
@@ -116,27 +116,6 @@ fn embedded_entries(text: &'static str, mut each: impl FnMut(&'static str, bool,
         };
         each(word, variant, &line[space + 1..]);
     }
-}
-
-/// The first space of `line`, looked for eight bytes at a time.
-fn first_space(line: &[u8]) -> Option<usize> {
-    let blocks = line.chunks_exact(8);
-    let rest = line.len() - blocks.remainder().len();
-    for (k, block) in blocks.enumerate() {
-        let bits = bytes_equal(u64::from_le_bytes(block.try_into().unwrap()), b' ');
-        if bits != 0 {
-            return Some(8 * k + bits.trailing_zeros() as usize / 8);
-        }
-    }
-    (rest..line.len()).find(|&i| line[i] == b' ')
-}
-
-/// The high bit of each byte of `x` that is `b`, the other bits 0 (exact: no carry crosses
-/// from one byte into the next).
-fn bytes_equal(x: u64, b: u8) -> u64 {
-    const LOW7: u64 = 0x7f7f_7f7f_7f7f_7f7f;
-    let y = x ^ (u64::from(b) * 0x0101_0101_0101_0101);
-    !(((y & LOW7) + LOW7) | y | LOW7)
 }
 
 /// True when [`normalise`] would give a word of the embedded text back unchanged: a small
@@ -424,24 +403,6 @@ mod tests {
         let general: Vec<_> = entries(text, "t").map(Result::unwrap).collect();
         assert_eq!(scanned, general);
         assert_eq!(scanned.len(), 6);
-    }
-
-    #[test]
-    fn first_space_is_found_wherever_it_is() {
-        let letters = b"abcdefghijklmnopqrst";
-        for n in 0..=letters.len() {
-            assert_eq!(first_space(&letters[..n]), None);
-            for at in 0..n {
-                let mut line = letters[..n].to_vec();
-                line[at] = b' ';
-                line[n - 1] = b' ';
-                assert_eq!(first_space(&line), Some(at), "{n} {at}");
-            }
-        }
-        // no other byte passes for a space, 0xa0 (a space with the high bit) included
-        let others: Vec<u8> = (0..=255u8).filter(|&b| b != b' ').collect();
-        assert_eq!(first_space(&others), None);
-        assert_eq!(first_space(&[0xa0; 17]), None);
     }
 
     #[test]

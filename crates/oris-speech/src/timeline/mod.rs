@@ -408,7 +408,7 @@ pub fn frame_count(duration: f64, fps: f64) -> Result<u64, Error> {
     if !(fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
         return Err(Error::FrameRate(fps));
     }
-    if !(duration.is_finite() && duration >= 0.0 && duration <= 24.0 * 3600.0) {
+    if !(0.0..=24.0 * 3600.0).contains(&duration) {
         return Err(Error::Duration(duration));
     }
     let frames = (duration * fps).round() as u64;
