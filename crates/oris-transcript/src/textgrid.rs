@@ -396,6 +396,17 @@ fn full(toks: &[Token], last_line: usize, cx: &Cx) -> Res<Transcript> {
         }
         transcript.tiers.push(tier);
     }
+    // more after the last tier: a tier or interval count that is too small, whose
+    // intervals would be dropped without a word
+    if let Some(t) = r.peek() {
+        return Err(cx.err(
+            t.line,
+            format!(
+                "the file goes on past the end of the {n_tiers} tier{} it announces (is a count of tiers, intervals or points too small?)",
+                if n_tiers == 1 { "" } else { "s" }
+            ),
+        ));
+    }
     Ok(transcript)
 }
 

@@ -16,7 +16,7 @@ fn bench(c: &mut Criterion) {
     let data = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/alignment");
     let audio = oris_media::read_audio(&data.join("mfa-acoustic_corpus.wav")).unwrap();
     let text = std::fs::read_to_string(data.join("mfa-acoustic_corpus.TextGrid")).unwrap();
-    let words = words_of_text(&text, "mfa-acoustic_corpus.TextGrid");
+    let words = words_of_text(&text, "mfa-acoustic_corpus.TextGrid").unwrap();
     let options = RecordingOptions::default();
     let mut g = c.benchmark_group("align");
     g.sample_size(10);

@@ -111,8 +111,14 @@ pub fn read_input(path: &Path) -> Result<Vec<u8>> {
 /// [`read_input`] as UTF-8 text.
 pub fn read_input_text(path: &Path) -> Result<String> {
     String::from_utf8(read_input(path)?).map_err(|e| {
+        let b = e.as_bytes();
+        let utf16 = if b.starts_with(&[0xFF, 0xFE]) || b.starts_with(&[0xFE, 0xFF]) {
+            ": it is UTF-16 (save it as UTF-8)"
+        } else {
+            ""
+        };
         Error::input(format!(
-            "{}: not UTF-8 text (byte {})",
+            "{}: not UTF-8 text (byte {}){utf16}",
             path.display(),
             e.utf8_error().valid_up_to()
         ))

@@ -148,34 +148,129 @@ pub struct AlignedSpeech {
 }
 
 /// The words of a text: a word-level transcript's labels (Audacity, HTK), else the text's
-/// whitespace-separated words.
-pub fn words_of_text(text: &str, name: &str) -> Vec<String> {
+/// whitespace-separated words. A text that is plainly a transcript (a TextGrid, JSON, or
+/// lines that each start with two times) but does not parse is an error naming `name`'s
+/// line, not its raw lines read as words; so is a control character (a NUL: a UTF-16 file).
+pub fn words_of_text(text: &str, name: &str) -> Result<Vec<String>> {
+    check_characters(text, name)?;
     // a transcript with a tier of words (TextGrid, Audacity or HTK word labels, ...)
-    if let Ok(t) = oris_transcript::parse(text.as_bytes(), name, &Default::default()) {
-        let labelled = t.format == Format::Audacity || t.format == Format::HtkLab;
-        let tier = t
-            .tiers
-            .iter()
-            .find(|t| t.kind == TierKind::Words)
-            .or(if labelled { t.tiers.first() } else { None });
-        if let Some(tier) = tier {
-            return tier
-                .segments
+    match oris_transcript::parse(text.as_bytes(), name, &Default::default()) {
+        Ok(t) => {
+            let labelled = t.format == Format::Audacity || t.format == Format::HtkLab;
+            let mut tier = t
+                .tiers
                 .iter()
-                .flat_map(|s| {
-                    s.label
-                        .split_whitespace()
-                        .map(str::to_string)
-                        .collect::<Vec<_>>()
-                })
-                .filter(|l| !is_silence_word(l) && !normalise(l).is_empty())
-                .collect();
+                .find(|t| t.kind == TierKind::Words)
+                .or(if labelled { t.tiers.first() } else { None });
+            // a TextGrid (or JSON, ...) is never its own words: its one tier of no known
+            // kind (a speaker's name) holds them, else it has none to align
+            if tier.is_none() && plainly_a_transcript(text) {
+                let unknown: Vec<_> = t
+                    .tiers
+                    .iter()
+                    .filter(|t| t.kind == TierKind::Unknown)
+                    .collect();
+                if unknown.len() != 1 {
+                    let names: Vec<String> =
+                        t.tiers.iter().map(|t| format!("{:?}", t.name)).collect();
+                    return Err(Error::input(format!(
+                        "{name}: no tier of words to align (its tiers: {}); name the tier of words \"words\"",
+                        if names.is_empty() { "none".to_string() } else { names.join(", ") }
+                    )));
+                }
+                tier = unknown.first().copied();
+            }
+            if let Some(tier) = tier {
+                return Ok(tier
+                    .segments
+                    .iter()
+                    .flat_map(|s| {
+                        s.label
+                            .split_whitespace()
+                            .map(str::to_string)
+                            .collect::<Vec<_>>()
+                    })
+                    .filter(|l| !is_silence_word(l) && !normalise(l).is_empty())
+                    .collect());
+            }
         }
+        Err(e) if plainly_a_transcript(text) => return Err(Error::input(e.to_string())),
+        Err(_) => {}
     }
-    text.split_whitespace()
+    Ok(text
+        .split_whitespace()
         .filter(|w| !is_silence_word(w) && !normalise(w).is_empty())
         .map(str::to_string)
-        .collect()
+        .collect())
+}
+
+/// [`words_of_text`], with a text of no words (punctuation, emoji, an empty tier) an error
+/// naming the text rather than the recording.
+pub fn words_to_align(text: &str, name: &str) -> Result<Vec<String>> {
+    let words = words_of_text(text, name)?;
+    if words.is_empty() {
+        return Err(Error::input(format!(
+            "{name}: the text has no words to align"
+        )));
+    }
+    Ok(words)
+}
+
+/// A control character other than white space in a text of words: an error naming its line
+/// and column.
+fn check_characters(text: &str, name: &str) -> Result<()> {
+    for (l, line) in text.lines().enumerate() {
+        if let Some((c, ch)) = line
+            .chars()
+            .enumerate()
+            .find(|(_, ch)| ch.is_control() && !ch.is_whitespace())
+        {
+            let what = if ch == '\0' {
+                "a NUL character (is the text UTF-16? oris reads UTF-8)".to_string()
+            } else {
+                format!("the control character U+{:04X}", ch as u32)
+            };
+            return Err(Error::input(format!(
+                "{name}: line {}, column {}: {what}",
+                l + 1,
+                c + 1
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Whether a text that failed to parse as a transcript is one all the same: a format known
+/// by its header or its brackets (TextGrid, MLF, JSON, TOML, ...), or lines that each start
+/// with two times (label files; a plain text whose first words are numbers has other lines,
+/// or is one line).
+fn plainly_a_transcript(text: &str) -> bool {
+    use Format::*;
+    let Some(format) = oris_transcript::detect_format(text.as_bytes()) else {
+        return false;
+    };
+    match format {
+        TextGrid
+        | TextGridChronological
+        | HtkMlf
+        | Papagayo
+        | MohoSwitch
+        | RhubarbXml
+        | RhubarbJson
+        | GentleJson
+        | PocketsphinxJson
+        | NativeJson
+        | NativeToml => true,
+        _ => {
+            let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+            let timed = |l: &&str| {
+                let mut f = l.split_whitespace();
+                let num = |t: Option<&str>| t.is_some_and(|t| t.parse::<f64>().is_ok());
+                num(f.next()) && num(f.next())
+            };
+            (lines.len() >= 2 || text.contains('\t')) && lines.iter().all(timed)
+        }
+    }
 }
 
 /// The phones of CMUdict (and of the acoustic model).
@@ -295,13 +390,20 @@ fn features_of(
     recording: Recording,
     name: &str,
 ) -> Result<(Vec<[f32; 39]>, f64, Option<String>)> {
-    let silent = |peak: f32| {
-        (peak < 1e-4).then(|| {
+    // silent: all samples within 1e-4 of one value (digital silence, or a DC offset alone)
+    let silent = |(lo, hi): (f32, f32)| {
+        (hi - lo < 2e-4).then(|| {
+            let dc = if (hi + lo).abs() / 2.0 >= 1e-4 {
+                format!(" (a constant {:.4}: a DC offset alone)", (hi + lo) / 2.0)
+            } else {
+                String::new()
+            };
             Error::input(format!(
-                "{name}: the recording is silent: there is no speech in it"
+                "{name}: the recording is silent: there is no speech in it{dc}"
             ))
         })
     };
+    let range = |r: (f32, f32), s: &f32| (r.0.min(*s), r.1.max(*s));
     match recording {
         Recording::Audio(audio) => {
             // a mono recording is read in place (an hour at 16 kHz is 230 MB of samples)
@@ -310,7 +412,7 @@ fn features_of(
             } else {
                 std::borrow::Cow::Owned(audio.mono())
             };
-            if let Some(e) = silent(mono.iter().fold(0.0f32, |m, s| m.max(s.abs()))) {
+            if let Some(e) = silent(mono.iter().fold((f32::MAX, f32::MIN), range)) {
                 return Err(e);
             }
             let clipped = audio.samples.iter().filter(|s| at_full_scale(**s)).count();
@@ -324,7 +426,7 @@ fn features_of(
         Recording::File(path) => {
             let mut stream = None;
             let mut mono = Vec::new();
-            let mut peak = 0.0f32;
+            let mut span = (f32::MAX, f32::MIN);
             let (mut clipped, mut samples) = (0u64, 0u64);
             let info = oris_media::stream_audio(path, &mut |chunk, channels, rate| {
                 clipped += chunk.iter().filter(|s| at_full_scale(**s)).count() as u64;
@@ -337,12 +439,12 @@ fn features_of(
                         .chunks_exact(ch)
                         .map(|f| f.iter().sum::<f32>() / ch as f32),
                 );
-                peak = mono.iter().fold(peak, |m, s| m.max(s.abs()));
+                span = mono.iter().fold(span, range);
                 s.push(&mono);
                 Ok(())
             })
             .map_err(|e| Error::input(e.to_string()))?;
-            if let Some(e) = silent(peak) {
+            if let Some(e) = silent(span) {
                 return Err(e);
             }
             let frames = stream.map(|s| s.finish()).unwrap_or_default();
@@ -608,7 +710,7 @@ impl Speech {
         let aligned = match text {
             Some((text, text_name)) => align_words(
                 Recording::Audio(&audio),
-                &words_of_text(text, text_name),
+                &words_to_align(text, text_name)?,
                 &name,
                 options,
             )?,
@@ -673,19 +775,19 @@ mod tests {
     #[test]
     fn words_come_from_plain_text_and_from_word_labels() {
         assert_eq!(
-            words_of_text("Bobby ripped, the ledger!  ", "t"),
+            words_of_text("Bobby ripped, the ledger!  ", "t").unwrap(),
             ["Bobby", "ripped,", "the", "ledger!"]
         );
         // Audacity labels: start, end, label; silences left out
         let audacity =
             "0.065\t0.41\tBobby\n0.41\t0.66\tripped\n0.66\t0.74\tsil\n0.74\t1.12\tthe ledger\n";
         assert_eq!(
-            words_of_text(audacity, "w.txt"),
+            words_of_text(audacity, "w.txt").unwrap(),
             ["Bobby", "ripped", "the", "ledger"]
         );
         // HTK word labels in 100 ns units
         let htk = "0 650000 sil\n650000 4100000 BOBBY\n4100000 6600000 RIPPED\n";
-        assert_eq!(words_of_text(htk, "w.lab"), ["BOBBY", "RIPPED"]);
+        assert_eq!(words_of_text(htk, "w.lab").unwrap(), ["BOBBY", "RIPPED"]);
         // a TextGrid's word tier, not its phones
         let tg = std::fs::read_to_string(concat!(
             env!("CARGO_MANIFEST_DIR"),
@@ -693,13 +795,40 @@ mod tests {
         ))
         .unwrap();
         assert_eq!(
-            words_of_text(&tg, "bobby.TextGrid"),
+            words_of_text(&tg, "bobby.TextGrid").unwrap(),
             ["BOBBY", "RIPPED", "THE", "LEDGER"]
         );
         // markup that is not a word, and punctuation alone
         assert_eq!(
-            words_of_text("well <sil> [noise] -- yes", "t"),
+            words_of_text("well <sil> [noise] -- yes", "t").unwrap(),
             ["well", "yes"]
         );
+        // plain text whose lines start with numbers is still plain text
+        assert_eq!(
+            words_of_text("10 20 people came\nand went", "t").unwrap(),
+            ["10", "20", "people", "came", "and", "went"]
+        );
+    }
+
+    #[test]
+    fn a_transcript_that_does_not_parse_is_an_error_not_its_lines_as_words() {
+        let reversed = "0.41\t0.06\tbobby\n0.66\t0.41\tripped\n";
+        let e = words_of_text(reversed, "w.txt").unwrap_err().to_string();
+        assert!(
+            e.contains("w.txt:1") && e.contains("before its start"),
+            "{e}"
+        );
+        let tg = "File type = \"ooTextFile\"\nObject class = \"TextGrid\"\nxmin = 0\nxmax = 1\n";
+        let e = words_of_text(tg, "w.TextGrid").unwrap_err().to_string();
+        assert!(e.contains("w.TextGrid"), "{e}");
+        let e = words_of_text("hello\0world", "w.txt")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("w.txt: line 1, column 6: a NUL character"),
+            "{e}"
+        );
+        let e = words_to_align("... !!", "w.txt").unwrap_err().to_string();
+        assert_eq!(e, "w.txt: the text has no words to align");
     }
 }

@@ -158,7 +158,7 @@ pub fn align_by_synthesis_with(
     name: &str,
     options: &WarpOptions,
 ) -> Result<AlignedSpeech> {
-    let words = words_of_text(text, name);
+    let words = words_of_text(text, name)?;
     if words.is_empty() {
         return Err(Error::input(format!(
             "{name}: the text has no words to align"
