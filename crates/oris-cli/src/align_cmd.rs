@@ -6,7 +6,7 @@ use crate::input_error;
 use anyhow::Result;
 use clap::Args;
 use oris::recording::{
-    align_words, recognise_recording, words_of_text, Recording, RecordingOptions,
+    align_words, recognise_recording, words_to_align, Recording, RecordingOptions,
 };
 use oris::speech::phoneme::{Alphabet, Alphabets, Inventory};
 use oris::transcript::{Format, TierKind};
@@ -64,6 +64,13 @@ pub fn read_text(arg: &str) -> Result<(String, Option<PathBuf>)> {
     if !arg.contains('\n') && p.is_file() {
         let t = oris::read_input_text(p)?;
         return Ok((t, Some(p.to_path_buf())));
+    }
+    // a FIFO or device there is no text of words either (it was aligned as the word
+    // "fifo.wav"): refused as every input that is no regular file
+    if let Some(kind) = oris::media::special_file(p) {
+        return Err(input_error(format!(
+            "{arg}: {kind}, not a file (--text takes the words themselves or a file of them)"
+        )));
     }
     if names_a_file(arg) {
         let why = if p.exists() {
@@ -143,7 +150,7 @@ pub fn run(a: AlignArgs) -> Result<()> {
     let aligned = match &text {
         Some((text, _)) => align_words(
             Recording::File(&a.audio),
-            &words_of_text(text, &name),
+            &words_to_align(text, &name)?,
             &audio_name,
             &options,
         )?,
@@ -173,11 +180,16 @@ pub fn run(a: AlignArgs) -> Result<()> {
             .map(|w| format!("{} ({:.2} s, {:.2})", w.text, w.start, w.confidence))
             .collect();
         if !low.is_empty() {
+            // the first 20 named: 200 words over an hour of noise made a line of 9,000 characters
+            let more = match low.len() {
+                n if n > 20 => format!(", and {} more", n - 20),
+                _ => String::new(),
+            };
             eprintln!(
-                "oris: {} word{} fit the audio poorly (confidence under 0.2): {}",
+                "oris: {} word{} fit the audio poorly (confidence under 0.2): {}{more}",
                 low.len(),
                 if low.len() == 1 { "" } else { "s" },
-                low.join(", ")
+                low[..low.len().min(20)].join(", ")
             );
         }
         eprintln!(

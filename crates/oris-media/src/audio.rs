@@ -161,10 +161,33 @@ fn is_mpeg_audio_sync(b: &[u8]) -> bool {
         && b[2] & 0x0C != 0x0C
 }
 
-/// Reads and decodes a whole audio file; the container is detected from its content.
+/// Reads and decodes a whole audio file; the container is detected from its content. The
+/// file is decoded as it is read (only its samples are held, not its bytes too), and a path
+/// that is no regular file (a FIFO, `/dev/zero`) is refused before it is opened.
 pub fn read_audio(path: &Path) -> Result<Audio, MediaError> {
-    let bytes = std::fs::read(path).map_err(|e| MediaError::io(path, "read", e))?;
-    decode_audio(bytes, path)
+    let mut samples: Vec<f32> = Vec::new();
+    let info = decode_file(path, Some(MAX_SAMPLE_VALUES), &mut |chunk, _, _| {
+        samples.extend_from_slice(chunk);
+        Ok(())
+    })?;
+    Ok(Audio {
+        sample_rate: info.sample_rate,
+        channels: info.channels,
+        samples,
+    })
+}
+
+/// A FIFO, device or socket at `path` is refused: opening a FIFO blocks until someone
+/// writes to it, and `/dev/zero` never ends. Other paths (folders, missing files) fail
+/// when opened, with the system's reason.
+fn check_regular(path: &Path) -> Result<(), MediaError> {
+    match crate::special_file(path) {
+        None => Ok(()),
+        Some(kind) => Err(MediaError::NotAFile {
+            path: path.into(),
+            kind,
+        }),
+    }
 }
 
 /// Decodes a whole audio file's bytes (`path` names it in messages); the container is
@@ -225,7 +248,17 @@ pub struct AudioInfo {
 /// one packet however long the audio. A damaged stream is reported after the packets before
 /// the damage were given to `sink`.
 pub fn stream_audio(path: &Path, sink: &mut AudioSink) -> Result<AudioInfo, MediaError> {
+    decode_file(path, None, sink)
+}
+
+/// A file decoded packet by packet into `sink`, at most `limit` sample values.
+fn decode_file(
+    path: &Path,
+    limit: Option<u64>,
+    sink: &mut AudioSink,
+) -> Result<AudioInfo, MediaError> {
     use std::io::Read;
+    check_regular(path)?;
     let open = || std::fs::File::open(path).map_err(|e| MediaError::io(path, "read", e));
     let mut head = Vec::with_capacity(1 << 16);
     open()?
@@ -244,7 +277,7 @@ pub fn stream_audio(path: &Path, sink: &mut AudioSink) -> Result<AudioInfo, Medi
         _ => None,
     };
     let mss = MediaSourceStream::new(Box::new(open()?), Default::default());
-    guarded(path, || decode(path, container, mss, None, edit, sink))
+    guarded(path, || decode(path, container, mss, limit, edit, sink))
 }
 
 /// An MP4's edit list, once its boxes are known to be safe for the reader
@@ -270,8 +303,15 @@ fn checked_container(head: &[u8], path: &Path) -> Result<Container, MediaError> 
         reason,
     })?;
     if container == Container::Wav {
-        if let Some(rate) = wav_sample_rate(head) {
-            check_rate(path, rate)?;
+        match wav_sample_rate(head) {
+            Some(Ok(rate)) => check_rate(path, rate)?,
+            Some(Err(reason)) => {
+                return Err(MediaError::Decode {
+                    path: path.into(),
+                    reason,
+                })
+            }
+            None => {}
         }
     }
     Ok(container)
@@ -324,8 +364,9 @@ pub const MIN_SAMPLE_RATE: u32 = 4_000;
 /// See [`MIN_SAMPLE_RATE`].
 pub const MAX_SAMPLE_RATE: u32 = 384_000;
 
-/// The sample rate in a WAV file's `fmt ` chunk, if the chunks can be walked to it.
-fn wav_sample_rate(bytes: &[u8]) -> Option<u32> {
+/// The sample rate in a WAV file's `fmt ` chunk, if the chunks can be walked to it; an error
+/// when the chunk is too short to hold one (its rate would be read from the next chunk).
+fn wav_sample_rate(bytes: &[u8]) -> Option<Result<u32, String>> {
     if bytes.len() < 12 || &bytes[8..12] != b"WAVE" {
         return None;
     }
@@ -334,8 +375,13 @@ fn wav_sample_rate(bytes: &[u8]) -> Option<u32> {
         let id = &bytes[at..at + 4];
         let size = u32::from_le_bytes(bytes[at + 4..at + 8].try_into().ok()?) as usize;
         if id == b"fmt " {
+            if size < 16 {
+                return Some(Err(format!(
+                    "its 'fmt ' chunk has {size} bytes, too few for a WAV format (16 at least)"
+                )));
+            }
             let body = bytes.get(at + 8..at + 16)?;
-            return Some(u32::from_le_bytes(body[4..8].try_into().ok()?));
+            return Some(Ok(u32::from_le_bytes(body[4..8].try_into().ok()?)));
         }
         at = at.checked_add(8)?.checked_add(size + (size & 1))?;
     }
@@ -551,13 +597,16 @@ fn decode(
         }
     }
     if bad_packets > 0 || ended_early {
+        let what = match (bad_packets, ended_early) {
+            (0, _) if packets == 0 => "the stream ends in error before any audio".to_string(),
+            (0, _) => format!("the stream ends in error after {packets} packets"),
+            (_, false) => format!("{bad_packets} of {packets} packets are corrupt"),
+            (_, true) => format!(
+                "{bad_packets} of {packets} packets are corrupt and the stream ends in error"
+            ),
+        };
         return Err(decode_err(format!(
-            "{bad_packets} of {packets} packets are corrupt{}: {}",
-            if ended_early {
-                " and the stream ends in error"
-            } else {
-                ""
-            },
+            "{what}: {}",
             first_bad.unwrap_or_default()
         )));
     }

@@ -39,6 +39,15 @@ pub enum MediaError {
         /// What was found instead.
         reason: String,
     },
+    /// The path is a FIFO, a device or a socket: reading it could block for ever (a FIFO no
+    /// one writes to) or never end (`/dev/zero`).
+    #[error("{path}: not a regular file ({kind}); oris reads audio from files")]
+    NotAFile {
+        /// The path concerned.
+        path: PathBuf,
+        /// What it is ("a FIFO", "a character device", ...).
+        kind: &'static str,
+    },
     /// The audio is longer than oris decodes ([`crate::MAX_SAMPLE_VALUES`]).
     #[error("{path}: too long: {detail}")]
     TooLong {
