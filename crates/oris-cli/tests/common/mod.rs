@@ -7,6 +7,7 @@ use std::sync::Once;
 /// removes it and nothing piles up in the system's temporary folder). The folder is emptied
 /// the first time a test process asks for it, so each run starts clean and leaves only its
 /// own last files behind for a look. Each test file is its own process and passes its name.
+#[allow(dead_code)] // not every test file uses its own scratch folder
 pub fn scratch(file: &str, name: &str) -> PathBuf {
     static CLEARED: Once = Once::new();
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("oris-cli-{file}"));
