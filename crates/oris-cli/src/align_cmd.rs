@@ -136,6 +136,14 @@ pub fn run(a: AlignArgs) -> Result<()> {
     inputs.extend(text_file.as_deref());
     inputs.extend(a.reference.as_deref());
     crate::character_args::check_outputs(&inputs, &[a.output.as_path()])?;
+    if a.output.is_dir() {
+        // refused before the alignment, as an output in a missing folder is
+        return Err(oris::Error::Write {
+            path: a.output.clone(),
+            source: std::io::Error::other("a folder of this name is there"),
+        }
+        .into());
+    }
     let reference = a.reference.as_deref().map(read_phones).transpose()?;
     let name = text_file
         .as_ref()

@@ -378,3 +378,30 @@ fn a_dc_offset_alone_is_refused_as_silent() {
         );
     }
 }
+
+#[test]
+fn an_output_that_is_a_folder_is_refused_before_the_alignment() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.TextGrid");
+    std::fs::create_dir(&out).unwrap();
+    let audio = repo("tests/data/alignment/mfa-michael.wav");
+    // a model folder that is not there: were the alignment run first, that would be the error
+    let o = run(&[
+        "align",
+        audio.to_str().unwrap(),
+        "--text",
+        "montreal forced aligner",
+        "--model",
+        dir.path().join("no-model").to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let e = err(&o);
+    // exit 1, as an output in a folder that does not exist: it cannot be written
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("out.TextGrid: cannot write: a folder of this name is there"),
+        "{e}"
+    );
+    assert!(out.is_dir() && std::fs::read_dir(&out).unwrap().next().is_none());
+}
