@@ -23,19 +23,6 @@ fn repo(rel: &str) -> PathBuf {
         .join(rel)
 }
 
-fn have_model() -> bool {
-    let ok = Path::new(oris::recording::DEBIAN_MODEL)
-        .join("mdef")
-        .is_file();
-    if !ok && std::env::var("ORIS_REQUIRE_SPHINX_MODEL").as_deref() == Ok("1") {
-        panic!("the acoustic model is missing and ORIS_REQUIRE_SPHINX_MODEL=1 (apt-get install pocketsphinx-en-us)");
-    }
-    if !ok {
-        eprintln!("SKIPPED: install pocketsphinx-en-us");
-    }
-    ok
-}
-
 fn oris(args: &[&str], env: &[(&str, &str)]) -> Output {
     let mut c = Command::new(env!("CARGO_BIN_EXE_oris"));
     c.args(args).env_remove("ORIS_ACOUSTIC_MODEL");
@@ -110,7 +97,7 @@ fn align(name: &str) -> Output {
 
 #[test]
 fn real_recordings_align_within_a_frame_of_the_reference() {
-    if !have_model() {
+    if !common::have_model() {
         return;
     }
     // 26.7 s of conversational speech: the targets, met
@@ -162,7 +149,7 @@ fn real_recordings_align_within_a_frame_of_the_reference() {
 
 #[test]
 fn conversational_recordings_keep_their_filled_pauses_and_loud_frames_out_of_silence() {
-    if !have_model() {
+    if !common::have_model() {
         return;
     }
     // a speaker with a cold, "uh" and "um" held for hundreds of ms: before filled pauses
@@ -223,7 +210,7 @@ const REFERENCES: [&str; 10] = [
 
 #[test]
 fn the_ten_references_pooled() {
-    if !have_model() {
+    if !common::have_model() {
         return;
     }
     // every recording aligned (to its own file name, as the other tests may be writing
@@ -265,7 +252,7 @@ fn the_ten_references_pooled() {
 
 #[test]
 fn every_output_format_and_the_same_bytes_twice() {
-    if !have_model() {
+    if !common::have_model() {
         return;
     }
     let wav = repo("tests/data/alignment/praatio-bobby.wav");
@@ -350,7 +337,7 @@ fn wav(path: &Path, samples: &[i16], rate: u32) {
 
 #[test]
 fn silence_too_little_audio_and_the_wrong_text_are_said() {
-    if !have_model() {
+    if !common::have_model() {
         return;
     }
     let silent = tmp("silent.wav");
@@ -453,7 +440,7 @@ fn word_confidences(rec: &str, text: &str) -> Vec<f64> {
 
 #[test]
 fn a_clean_recording_is_confident_and_another_recordings_words_are_not() {
-    if !have_model() {
+    if !common::have_model() {
         return;
     }
     let d = "tests/data/alignment/";
@@ -493,7 +480,7 @@ fn samples_of(path: &Path) -> (Vec<i16>, u32) {
 
 #[test]
 fn noise_music_and_clipping_give_an_alignment_with_confidences() {
-    if !have_model() {
+    if !common::have_model() {
         return;
     }
     let text = "montreal forced aligner";
@@ -599,7 +586,7 @@ fn noise_music_and_clipping_give_an_alignment_with_confidences() {
 
 #[test]
 fn a_recording_and_its_text_animate_with_the_lips_closed_at_every_bilabial() {
-    if !have_model() {
+    if !common::have_model() {
         return;
     }
     let wav = repo("tests/data/alignment/praatio-bobby.wav");
@@ -811,7 +798,7 @@ fn other_languages_are_warped_onto_espeak_ng_speech() {
 
 #[test]
 fn a_recording_without_its_words_has_its_phones_recognised() {
-    if !have_model() {
+    if !common::have_model() {
         return;
     }
     let out = tmp("recognised.TextGrid");
@@ -830,7 +817,7 @@ fn a_recording_without_its_words_has_its_phones_recognised() {
 
 #[test]
 fn a_recording_without_its_words_has_its_words_recognised() {
-    if !have_model() {
+    if !common::have_model() {
         return;
     }
     if !Path::new("/usr/share/pocketsphinx/model/en-us/en-us.lm.bin").exists() {
@@ -905,7 +892,7 @@ fn a_recording_without_its_words_has_its_words_recognised() {
 
 #[test]
 fn a_damaged_model_is_refused_naming_its_file() {
-    if !have_model() {
+    if !common::have_model() {
         return;
     }
     let dir = tmp("damaged-model");
@@ -967,7 +954,7 @@ fn a_damaged_model_is_refused_naming_its_file() {
 
 #[test]
 fn a_word_the_lexicon_lacks_needs_espeak_ng_and_says_so() {
-    if !have_model() {
+    if !common::have_model() {
         return;
     }
     let wav = repo("tests/data/alignment/praatio-bobby.wav");
@@ -997,7 +984,7 @@ fn a_word_the_lexicon_lacks_needs_espeak_ng_and_says_so() {
 
 #[test]
 fn without_the_word_model_phones_are_recognised_and_the_package_named() {
-    if !have_model() {
+    if !common::have_model() {
         return;
     }
     // the acoustic model alone, with no en-us.lm.bin beside it

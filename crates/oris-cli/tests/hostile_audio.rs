@@ -51,19 +51,6 @@ fn refused(o: &Output, needles: &[&str], out: &Path) {
     assert!(!out.exists(), "{} was written: {e}", out.display());
 }
 
-fn have_model() -> bool {
-    let ok = Path::new(oris::recording::DEBIAN_MODEL)
-        .join("mdef")
-        .is_file();
-    if !ok && std::env::var("ORIS_REQUIRE_SPHINX_MODEL").as_deref() == Ok("1") {
-        panic!("the acoustic model is missing and ORIS_REQUIRE_SPHINX_MODEL=1 (apt-get install pocketsphinx-en-us)");
-    }
-    if !ok {
-        eprintln!("SKIPPED: install pocketsphinx-en-us");
-    }
-    ok
-}
-
 /// A 16 kHz mono 16-bit WAV of `samples` (-1..1).
 fn wav(path: &Path, samples: &[f32]) {
     let mut b = common::wav_header(16_000, 1, 16, samples.len() as u32 * 2);
@@ -157,7 +144,7 @@ fn a_transcript_given_as_the_words_that_does_not_parse_is_refused_with_its_line(
     }
     // a tier named for its speaker holds the words, and plain text whose lines start with
     // numbers is plain text
-    if have_model() {
+    if common::have_model() {
         for (name, text) in [
             (
                 "speaker.TextGrid",
@@ -349,7 +336,7 @@ fn wav_headers_that_lie_are_refused_with_the_reason() {
 
 #[test]
 fn a_dc_offset_alone_is_refused_as_silent() {
-    if !have_model() {
+    if !common::have_model() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();

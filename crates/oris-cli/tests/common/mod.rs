@@ -52,3 +52,19 @@ pub fn oris(args: &[&str]) -> std::process::Output {
 pub fn stderr(o: &std::process::Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
+
+/// Whether Debian's acoustic model is installed; with `ORIS_REQUIRE_SPHINX_MODEL=1` (CI) its
+/// absence is a failure, not a skip.
+#[allow(dead_code)] // (not every test file aligns)
+pub fn have_model() -> bool {
+    let ok = std::path::Path::new(oris::recording::DEBIAN_MODEL)
+        .join("mdef")
+        .is_file();
+    if !ok && std::env::var("ORIS_REQUIRE_SPHINX_MODEL").as_deref() == Ok("1") {
+        panic!("the acoustic model is missing and ORIS_REQUIRE_SPHINX_MODEL=1 (apt-get install pocketsphinx-en-us)");
+    }
+    if !ok {
+        eprintln!("SKIPPED: install pocketsphinx-en-us");
+    }
+    ok
+}
