@@ -711,8 +711,9 @@ fn a_frown_bunches_the_skin_between_the_brows_outward_and_raised_brows_do_not() 
     let normals = face.mesh.vertex_normals(rest);
     assert!(rig.skin_thickness > 0.0, "the default rig bunches");
     // the same rig with flat skin
-    let flat_spec =
-        format!("{DEFAULT_RIG}").replace("[skin]\nthickness = 0.3", "[skin]\nthickness = 0");
+    let flat_spec = DEFAULT_RIG
+        .to_string()
+        .replace("[skin]\nthickness = 0.3", "[skin]\nthickness = 0");
     assert_ne!(
         flat_spec, DEFAULT_RIG,
         "the default rig's [skin] section moved"

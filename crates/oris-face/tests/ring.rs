@@ -41,7 +41,7 @@ fn the_ring_raises_the_cheek_under_the_eye_and_keeps_the_lids_still() {
     );
     // the brow's tail comes down a little, a fifth as strongly (measured 0.58 mm)
     let tail = d("brow_outer_left").y;
-    assert!(tail < -0.3 * mm && tail > -1.0 * mm, "{}", tail / mm);
+    assert!(tail < -0.3 * mm && tail > -mm, "{}", tail / mm);
     // the lid margins and the eye corners are the shielded opening: the lids have their own
     // controls (MediaPipe vertices of the left eye's margins, face.toml's eye_left_upper and
     // eye_left_lower; the prepared face keeps the landmark ids)

@@ -344,7 +344,8 @@ mod tests {
     fn rest_rigid_motion_and_stretch_make_no_folds() {
         let (mesh, folds) = sheet(6, 0.5, 0.35);
         let (s, c) = 40f32.to_radians().sin_cos();
-        let cases: [(&str, Box<dyn Fn(Vec3) -> Vec3>); 4] = [
+        type Motion = Box<dyn Fn(Vec3) -> Vec3>;
+        let cases: [(&str, Motion); 4] = [
             ("rest", Box::new(|p| p)),
             (
                 "rigid",

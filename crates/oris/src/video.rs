@@ -102,7 +102,8 @@ impl Default for Quality {
 }
 
 enum Encoder {
-    Video(VideoEncoder),
+    // (boxed: the encoder's buffers make it far larger than a folder of frames)
+    Video(Box<VideoEncoder>),
     Frames(FrameSequence),
 }
 
@@ -307,7 +308,7 @@ fn write(
             }
         };
         match start {
-            Ok(enc) => Encoder::Video(enc),
+            Ok(enc) => Encoder::Video(Box::new(enc)),
             Err(oris_media::MediaError::FfmpegMissing { .. }) => {
                 ffmpeg_missing = true;
                 Encoder::Frames(FrameSequence::create(&frames_dir(out), w, h)?)

@@ -96,6 +96,7 @@ pub(super) fn gather(
 }
 
 /// The definition: one pixel at a time, the triangle looked up where the id changes.
+#[allow(clippy::needless_range_loop)] // (x is the pixel's column in every output, not only an index of ids)
 fn gather_portable(
     ids: &[u32],
     stris: &[STri],
@@ -359,7 +360,7 @@ mod tests {
         for l in lanes.iter_mut() {
             for v in l.iter_mut() {
                 let r = next();
-                *v = if r % 7 == 0 {
+                *v = if r.is_multiple_of(7) {
                     specials[(r >> 8) as usize % specials.len()]
                 } else {
                     (r >> 11) as f32 / (1u64 << 53) as f32 * 1.2 - 0.1
@@ -426,7 +427,7 @@ mod tests {
         while x < w + 8 {
             let r = seq();
             let len = 1 + (r % 20) as usize;
-            let id = if r % 5 == 0 {
+            let id = if r.is_multiple_of(5) {
                 NONE
             } else {
                 ((r >> 8) % 11) as u32
