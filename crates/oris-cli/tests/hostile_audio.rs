@@ -51,6 +51,26 @@ fn refused(o: &Output, needles: &[&str], out: &Path) {
     assert!(!out.exists(), "{} was written: {e}", out.display());
 }
 
+/// `text` given as `--text` with `audio` is refused with `want` by `oris align` (writing
+/// `dir/align_out`) and by `oris animate --curves` alike, neither writing its output.
+fn refused_by_align_and_animate(dir: &Path, audio: &str, text: &Path, align_out: &str, want: &str) {
+    let t = text.to_str().unwrap();
+    let out = dir.join(align_out);
+    let o = run(&["align", audio, "--text", t, "-o", out.to_str().unwrap()]);
+    refused(&o, &[want], &out);
+    let out = dir.join("c.json");
+    let o = run(&[
+        "animate",
+        "--audio",
+        audio,
+        "--text",
+        t,
+        "--curves",
+        out.to_str().unwrap(),
+    ]);
+    refused(&o, &[want], &out);
+}
+
 /// A 16 kHz mono 16-bit WAV of `samples` (-1..1).
 fn wav(path: &Path, samples: &[f32]) {
     let mut b = common::wav_header(16_000, 1, 16, samples.len() as u32 * 2);
@@ -125,22 +145,8 @@ fn a_transcript_given_as_the_words_that_does_not_parse_is_refused_with_its_line(
     for (name, text, want) in cases {
         let path = dir.path().join(name);
         std::fs::write(&path, text).unwrap();
-        let t = path.to_str().unwrap();
         // refused before the model is looked for: the same with or without it
-        let out = dir.path().join("a.TextGrid");
-        let o = run(&["align", a, "--text", t, "-o", out.to_str().unwrap()]);
-        refused(&o, &[want], &out);
-        let out = dir.path().join("c.json");
-        let o = run(&[
-            "animate",
-            "--audio",
-            a,
-            "--text",
-            t,
-            "--curves",
-            out.to_str().unwrap(),
-        ]);
-        refused(&o, &[want], &out);
+        refused_by_align_and_animate(dir.path(), a, &path, "a.TextGrid", want);
     }
     // a tier named for its speaker holds the words, and plain text whose lines start with
     // numbers is plain text
@@ -203,24 +209,7 @@ fn a_text_without_words_or_with_a_nul_is_refused_naming_the_text() {
     ] {
         let path = dir.path().join(name);
         std::fs::write(&path, bytes).unwrap();
-        let t = path.to_str().unwrap();
-        let out = dir.path().join("a.lab");
-        refused(
-            &run(&["align", a, "--text", t, "-o", out.to_str().unwrap()]),
-            &[want],
-            &out,
-        );
-        let out = dir.path().join("c.json");
-        let o = run(&[
-            "animate",
-            "--audio",
-            a,
-            "--text",
-            t,
-            "--curves",
-            out.to_str().unwrap(),
-        ]);
-        refused(&o, &[want], &out);
+        refused_by_align_and_animate(dir.path(), a, &path, "a.lab", want);
     }
     let out = dir.path().join("a.json");
     for (text, want) in [

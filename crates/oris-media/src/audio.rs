@@ -165,8 +165,15 @@ fn is_mpeg_audio_sync(b: &[u8]) -> bool {
 /// file is decoded as it is read (only its samples are held, not its bytes too), and a path
 /// that is no regular file (a FIFO, `/dev/zero`) is refused before it is opened.
 pub fn read_audio(path: &Path) -> Result<Audio, MediaError> {
+    collected(|sink| decode_file(path, Some(MAX_SAMPLE_VALUES), sink))
+}
+
+/// The whole of a decoding that gives its samples to a sink, held as one [`Audio`].
+fn collected(
+    decoding: impl FnOnce(&mut AudioSink) -> Result<AudioInfo, MediaError>,
+) -> Result<Audio, MediaError> {
     let mut samples: Vec<f32> = Vec::new();
-    let info = decode_file(path, Some(MAX_SAMPLE_VALUES), &mut |chunk, _, _| {
+    let info = decoding(&mut |chunk, _, _| {
         samples.extend_from_slice(chunk);
         Ok(())
     })?;
@@ -205,24 +212,10 @@ pub fn decode_audio(bytes: Vec<u8>, path: &Path) -> Result<Audio, MediaError> {
         _ => None,
     };
     let mss = MediaSourceStream::new(Box::new(Cursor::new(bytes)), Default::default());
-    let mut samples: Vec<f32> = Vec::new();
-    let info = guarded(path, || {
-        decode(
-            path,
-            container,
-            mss,
-            Some(MAX_SAMPLE_VALUES),
-            edit,
-            &mut |chunk, _, _| {
-                samples.extend_from_slice(chunk);
-                Ok(())
-            },
-        )
-    })?;
-    Ok(Audio {
-        sample_rate: info.sample_rate,
-        channels: info.channels,
-        samples,
+    collected(|sink| {
+        guarded(path, || {
+            decode(path, container, mss, Some(MAX_SAMPLE_VALUES), edit, sink)
+        })
     })
 }
 

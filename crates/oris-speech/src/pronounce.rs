@@ -14,6 +14,7 @@
 use crate::phoneme::Inventory;
 use crate::speech::Phone;
 use std::borrow::Cow;
+use std::collections::hash_map::Entry;
 use std::collections::{HashMap, HashSet};
 use std::sync::OnceLock;
 
@@ -110,10 +111,7 @@ fn embedded_entries(text: &'static str, mut each: impl FnMut(&'static str, bool,
             panic!("the embedded CMUdict's '{line}' has phones");
         };
         let head = &line[..space];
-        let (word, variant) = match head.ends_with(')') {
-            true => split_variant(head),
-            false => (head, false),
-        };
+        let (word, variant) = split_variant(head);
         each(word, variant, &line[space + 1..]);
     }
 }
@@ -147,12 +145,15 @@ impl Lexicon {
             };
             assert!(!key.is_empty(), "the embedded CMUdict's '{word}' is a word");
             // nearly every word is new: one probe of the table; a word seen before (a
-            // variant, or two spellings of one key) is put back and goes through `insert`
+            // variant, or two spellings of one key) goes through `insert`
             let end = l.phones.len() as u32;
-            match l.entries.insert(key.clone(), (end, end + 1)) {
-                None => l.phones.push(Cow::Borrowed(phones)),
-                Some(seen) => {
-                    l.entries.insert(key.clone(), seen);
+            match l.entries.entry(key) {
+                Entry::Vacant(v) => {
+                    v.insert((end, end + 1));
+                    l.phones.push(Cow::Borrowed(phones));
+                }
+                Entry::Occupied(o) => {
+                    let key = o.key().clone();
                     l.insert(key, variant, Cow::Borrowed(phones), None);
                 }
             }

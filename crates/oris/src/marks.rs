@@ -3,7 +3,8 @@
 //! Contract: [`split_marks`] reads the marks' syntax alone (no library needed, so text can be
 //! spoken while the character loads); [`check_emotions`] then holds every emotion mark
 //! against the character's emotions. [`parse_marks`] does both. Every error names the mark's
-//! column (1-based, in characters).
+//! column (1-based, in characters); a control character in the text (a NUL: UTF-16 read as
+//! UTF-8) is refused first, with its line and column.
 
 use crate::error::{Error, Result};
 use oris_speech::expression::Expressions;
@@ -32,9 +33,11 @@ pub struct EmotionMark {
 
 /// Split text at its marks: `[happiness 0.6]`, `[sadness]` (weight 1), `[neutral]`,
 /// `[pause 300ms]`, `[pause 0.5s]`, `[pause 1]` (seconds). A bad mark is an error naming its
-/// column (1-based, in characters). Emotion names are not checked here: the emotion marks
+/// column (1-based, in characters), and a control character its line and column. Emotion
+/// names are not checked here: the emotion marks
 /// come back apart, for [`check_emotions`].
 pub fn split_marks(text: &str) -> Result<(Vec<Piece>, Vec<EmotionMark>)> {
+    crate::paths::check_characters(text).map_err(Error::input)?;
     let mut out = Vec::new();
     let mut named = Vec::new();
     let mut rest = String::new();
@@ -42,12 +45,6 @@ pub fn split_marks(text: &str) -> Result<(Vec<Piece>, Vec<EmotionMark>)> {
     let mut i = 0;
     while i < chars.len() {
         let c = chars[i];
-        if c == '\0' {
-            return Err(Error::input(format!(
-                "column {}: a NUL character (is the text UTF-16? oris reads UTF-8)",
-                i + 1
-            )));
-        }
         if c != '[' {
             if c == ']' {
                 return Err(Error::input(format!("column {}: ']' without '['", i + 1)));

@@ -108,6 +108,27 @@ pub fn read_input(path: &Path) -> Result<Vec<u8>> {
     Ok(bytes)
 }
 
+/// A control character other than white space in a text of words (a NUL: UTF-16 read as
+/// UTF-8), as "line L, column C: what" (1-based, in characters); the caller names the text.
+/// What `say` speaks and `align` aligns is held to it before any program sees the text.
+pub(crate) fn check_characters(text: &str) -> std::result::Result<(), String> {
+    for (l, line) in text.lines().enumerate() {
+        if let Some((c, ch)) = line
+            .chars()
+            .enumerate()
+            .find(|(_, ch)| ch.is_control() && !ch.is_whitespace())
+        {
+            let what = if ch == '\0' {
+                "a NUL character (is the text UTF-16? oris reads UTF-8)".to_string()
+            } else {
+                format!("the control character U+{:04X}", ch as u32)
+            };
+            return Err(format!("line {}, column {}: {what}", l + 1, c + 1));
+        }
+    }
+    Ok(())
+}
+
 /// [`read_input`] as UTF-8 text.
 pub fn read_input_text(path: &Path) -> Result<String> {
     String::from_utf8(read_input(path)?).map_err(|e| {

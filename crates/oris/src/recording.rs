@@ -152,7 +152,7 @@ pub struct AlignedSpeech {
 /// lines that each start with two times) but does not parse is an error naming `name`'s
 /// line, not its raw lines read as words; so is a control character (a NUL: a UTF-16 file).
 pub fn words_of_text(text: &str, name: &str) -> Result<Vec<String>> {
-    check_characters(text, name)?;
+    crate::paths::check_characters(text).map_err(|e| Error::input(format!("{name}: {e}")))?;
     // a transcript with a tier of words (TextGrid, Audacity or HTK word labels, ...)
     match oris_transcript::parse(text.as_bytes(), name, &Default::default()) {
         Ok(t) => {
@@ -214,30 +214,6 @@ pub fn words_to_align(text: &str, name: &str) -> Result<Vec<String>> {
         )));
     }
     Ok(words)
-}
-
-/// A control character other than white space in a text of words: an error naming its line
-/// and column.
-fn check_characters(text: &str, name: &str) -> Result<()> {
-    for (l, line) in text.lines().enumerate() {
-        if let Some((c, ch)) = line
-            .chars()
-            .enumerate()
-            .find(|(_, ch)| ch.is_control() && !ch.is_whitespace())
-        {
-            let what = if ch == '\0' {
-                "a NUL character (is the text UTF-16? oris reads UTF-8)".to_string()
-            } else {
-                format!("the control character U+{:04X}", ch as u32)
-            };
-            return Err(Error::input(format!(
-                "{name}: line {}, column {}: {what}",
-                l + 1,
-                c + 1
-            )));
-        }
-    }
-    Ok(())
 }
 
 /// Whether a text that failed to parse as a transcript is one all the same: a format known
