@@ -121,7 +121,7 @@ pub const CONTROL_STEP: f32 = 1.0 / 65536.0;
 /// `v` to the nearest multiple of [`CONTROL_STEP`] (exact in `f32`: both scalings are by a
 /// power of two, and every value below 2^8 in magnitude has a step no coarser than 2^-16).
 fn to_step(v: f32) -> f32 {
-    (v * 65536.0).round() * CONTROL_STEP
+    (v / CONTROL_STEP).round() * CONTROL_STEP
 }
 
 fn shares_stem(a: &str, b: &str) -> bool {
